@@ -255,3 +255,26 @@ def test_bode_compare_bad_lti():
         bode_compare(sys, control.ss(np.eye(2) * -1, np.eye(2), [[1, 0]], 0), omega=[1.0])
     with pytest.raises(ValueError, match="sidebands: expected an integer >= 0"):
         bode_compare(sys, sidebands=-1, omega=[1.0])
+
+
+def test_bode_compare_mimo_labels_and_reused_htf():
+    """Two outputs: every trace named (python-control's MIMO labels are bypassed), and a
+    precomputed HTF gives the same curves as computing it inside."""
+    import numpy as np
+
+    import periodic_flight as pf
+    from periodic_flight.ltp import bode_compare, harmonic_transfer
+
+    sys = pf.ltp(lambda t: [[0, 1], [-(1 + 0.3 * np.cos(2 * t)), -0.2]], [[0], [1]],
+                 np.eye(2), period=np.pi, states=["x", "v"], inputs="F", outputs=["x", "v"])
+    omega = np.logspace(-1, 1, 40)
+    a = bode_compare(sys, omega=omega, sidebands=1)
+    H = harmonic_transfer(sys, omega, harmonics=1)
+    b = bode_compare(sys, htf=H, sidebands=1)
+    assert a.lines.shape == (4, 1)  # magnitude and phase of each output
+    labels = [line.get_label() for line in a.lines[2, 0]]
+    assert labels[0] == "averaged LTI" and "G_{0,0}" in labels[1] and len(labels) == 4
+    for la, lb in zip(a.lines[2, 0], b.lines[2, 0]):
+        np.testing.assert_allclose(la.get_ydata(), lb.get_ydata(), rtol=1e-12)
+    with pytest.raises(ValueError, match="htf"):
+        bode_compare(sys, htf=harmonic_transfer(sys, omega, harmonics=0), sidebands=1)

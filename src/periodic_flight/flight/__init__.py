@@ -5,6 +5,9 @@ wing kinematics of §4, the multibody equations of motion (:class:`FlightModel`)
 (periodic-orbit) problem (:func:`hover_problem`) and its solution (:func:`trim`).
 """
 
+from ._analyze import FlightAnalysis as FlightAnalysis
+from ._analyze import analyze as analyze
+from ._analyze import paper_results as paper_results
 from ._averaged import AveragedDerivatives as AveragedDerivatives
 from ._averaged import averaged_derivatives as averaged_derivatives
 from ._averaged import averaged_model as averaged_model

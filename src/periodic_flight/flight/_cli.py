@@ -1,7 +1,10 @@
-"""``periodic-flight insects`` (and, as it grows, the flight analyses).
+"""``periodic-flight insects`` and ``periodic-flight analyze``.
 
-``periodic-flight insects`` lists the built-in insects with their main data; ``--json``
-prints the same as JSON.
+``periodic-flight insects`` lists the built-in insects with their main data (``--json``: the
+same as JSON). ``periodic-flight analyze INSECT [--aero quasi-steady] [--out DIR]`` trims the
+insect, builds the LTP and both LTI models, runs the Floquet analysis, the disturbance cases of
+§12 and the Bode comparison, prints a short table and writes ``summary.json``, ``report.md``,
+the figures (PNG) and ``orbit.npz`` to DIR.
 """
 
 from __future__ import annotations
@@ -44,9 +47,69 @@ def _insects(args: argparse.Namespace) -> int:
     return 0
 
 
+def _analyze(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from ._analyze import analyze
+    from ._trim import TrimError
+
+    cases = tuple(c for c in args.cases.split(",") if c) if args.cases else ()
+    try:
+        an = analyze(args.insect, aero=args.aero, nearest=not args.no_nearest,
+                     disturbances=cases, bode=not args.no_bode,
+                     progress=None if args.quiet else (lambda m: print(f"... {m}", flush=True)))
+    except TrimError as exc:
+        print(f"error: {exc}")
+        return 2
+    name = Path(str(args.insect)).stem if str(args.insect).endswith(".toml") else args.insect
+    out = Path(args.out) if args.out else Path("out") / "analyze" / name
+    paths = an.write(out, figures=not args.no_figures)
+    s = an.summary()
+    print(f"{an.insect.name} ({an.aero}): {an.hover_note}")
+    t = s["trim"]
+    print(f"  trim: alpha_d {t['alpha_d_deg']:.2f} deg, alpha_u {t['alpha_u_deg']:.2f} deg, "
+          f"phi_bar {t['phi_bar_deg']:.2f} deg (residual {t['residual']:.1e})")
+    print(f"  {'mode':<17}{'Floquet':>22}{'averaged (§11)':>22}{'cycle mean A(t)':>22}")
+    st = an.stability
+    rows = {k: {m.kind: m.value for m in st.modes[k]} for k in ("floquet", "averaged",
+                                                                "cycle_mean")}
+    for kind in rows["floquet"]:
+        cells = []
+        for k in ("floquet", "averaged", "cycle_mean"):
+            v = rows[k].get(kind)
+            cells.append("-" if v is None else (f"{v.real:+.4f}{abs(v.imag):+.4f}j"
+                                                 if v.imag else f"{v.real:+.4f}"))
+        print(f"  {kind:<17}" + "".join(f"{c:>22}" for c in cells))
+    for case, d in s["disturbances"].items():
+        e = d.get("errors", {})
+        print(f"  disturbance {case}: error Floquet {100 * e.get('ltp', float('nan')):.2f} %, "
+              f"averaged {100 * e.get('averaged', float('nan')):.2f} %")
+    print(f"  time: {s['timing_s'].get('total', float('nan')):.1f} s")
+    print(f"report: {paths['report.md']}")
+    return 0
+
+
 def register(subparsers) -> None:
     """Add the flight commands to ``subparsers``."""
     p = subparsers.add_parser("insects", help="list the built-in insects",
                               description="List the built-in insects and their main data.")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=_insects)
+
+    a = subparsers.add_parser(
+        "analyze", help="trim, Floquet, averaged models, disturbances, Bode of one insect",
+        description="Complete hover analysis of one insect (model reference sections 8-12): "
+                    "writes summary.json, report.md, figures and orbit.npz.")
+    a.add_argument("insect", help="a built-in insect (see 'periodic-flight insects') or a "
+                                  "TOML file")
+    a.add_argument("--aero", default="quasi-steady", choices=["quasi-steady"],
+                   help="aerodynamic model (default quasi-steady)")
+    a.add_argument("--out", default=None, help="output folder (default out/analyze/INSECT)")
+    a.add_argument("--cases", default="a,b,c,d",
+                   help="disturbance cases of section 12, comma separated ('' for none)")
+    a.add_argument("--no-nearest", action="store_true",
+                   help="fail instead of using the nearest hover when the trim does not exist")
+    a.add_argument("--no-bode", action="store_true", help="skip the Bode comparison")
+    a.add_argument("--no-figures", action="store_true", help="write no PNG figures")
+    a.add_argument("--quiet", action="store_true", help="no progress messages")
+    a.set_defaults(func=_analyze)

@@ -18,7 +18,7 @@ __all__ = ["bode_compare"]
 
 
 def bode_compare(ltp, lti=None, omega=None, *, sidebands: int = 1, method: str = "floquet",
-                 **kwargs):
+                 htf=None, **kwargs):
     r"""Bode plot of an averaged LTI model against the LTP fundamental and sidebands.
 
     Parameters
@@ -35,6 +35,9 @@ def bode_compare(ltp, lti=None, omega=None, *, sidebands: int = 1, method: str =
         Draw :math:`\hat G_{k,0}` for :math:`0 < |k| \le` ``sidebands`` (0: the fundamental only).
     method : {"floquet", "toeplitz"}
         Passed to :func:`harmonic_transfer`.
+    htf : HarmonicTransfer, optional
+        A harmonic transfer function of ``ltp`` already computed (with at least
+        ``sidebands`` harmonics); its frequencies replace ``omega``.
     **kwargs
         Passed to :func:`control.bode_plot` (e.g. ``dB=True``, ``title=...``).
 
@@ -84,14 +87,28 @@ def bode_compare(ltp, lti=None, omega=None, *, sidebands: int = 1, method: str =
     wp = 2 * np.pi / ltp.period
     if omega is None:
         omega = np.logspace(np.log10(wp / 100), np.log10(20 * wp), 600)
-    omega = _check_omega(omega)
-    H = harmonic_transfer(ltp, omega, harmonics=k, method=method)
+    if htf is None:
+        omega = _check_omega(omega)
+        H = harmonic_transfer(ltp, omega, harmonics=k, method=method)
+    else:
+        if htf.harmonics < k:
+            raise ValueError(f"htf: has {htf.harmonics} harmonics, sidebands={k} needs "
+                             f"at least {k}")
+        H, omega = htf, np.asarray(htf.omega)
     order = [0] + [s * i for i in range(1, k + 1) for s in (1, -1)]
     data = [control.frequency_response(lti, omega)] + [H.element(n, 0) for n in order]
     labels = ["averaged LTI", r"LTP $\hat G_{0,0}$"] + [
         rf"sideband $\hat G_{{{n:+d},0}}$ (out at $\omega {'+' if n > 0 else '-'} "
         rf"{abs(n) if abs(n) > 1 else ''}\omega_p$)" for n in order[1:]]
-    kwargs.setdefault("label", labels)
     kwargs.setdefault("title", f"Averaged LTI vs LTP harmonic transfer ({ltp.name}, "
                                f"ω_p = {wp:.4g} rad/s)")
-    return control.bode_plot(data, **kwargs)
+    if lti.ninputs == lti.noutputs == 1 or "label" in kwargs:
+        kwargs.setdefault("label", labels)
+        return control.bode_plot(data, **kwargs)
+    # python-control 0.10 indexes MIMO line labels inconsistently: name the traces afterwards
+    cplt = control.bode_plot(data, **kwargs)
+    for cell in np.ravel(cplt.lines):
+        for line, text in zip(cell, labels):
+            line.set_label(text)
+    cplt.axes[0, -1].legend(fontsize="small", loc="best")
+    return cplt

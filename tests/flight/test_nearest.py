@@ -49,6 +49,43 @@ def test_min_relative_change_zero_when_feasible():
     assert value == pytest.approx(1.5, rel=1e-6)
 
 
+def test_family_tangent_is_analytic():
+    """With a held, A(a) = L / sin a; the tangent from the Newton Jacobian is dA/da."""
+    from periodic_flight.flight._nearest import _family
+    from periodic_flight.shooting import PeriodicOrbitProblem
+
+    prob = PeriodicOrbitProblem(_rhs(1.0), [0.0], 1.0, params={"a": 1.0, "A": 1.0},
+                                fixed={"_sweep": 1.0}, mean_conditions=[_mean],
+                                point_conditions=[lambda x, p: p["a"] - p["_sweep"]],
+                                integrator="rk", tol=1e-11)
+    solve = _family(prob, 2, lambda v, dv: (v, dv), 1e-10)
+    pt = solve(1.0, z0=np.array([0.0, 1.0, 1.0]))
+    assert pt.value == pytest.approx(L / math.sin(1.0), rel=1e-9)
+    assert pt.dvalue == pytest.approx(-L * math.cos(1.0) / math.sin(1.0) ** 2, rel=1e-7)
+    # the tangent predictor lands within O(ds^2) of the next member
+    nxt = solve(1.05, pt)
+    assert nxt.value == pytest.approx(L / math.sin(1.05), rel=1e-9)
+
+
+def test_fold_brackets_the_trim():
+    """Just below the fold A* = L the square trim (a free, A fixed) fails, just above it exists."""
+    from periodic_flight.shooting import PeriodicOrbitProblem, ShootingError
+
+    value, info = min_relative_change(_rhs(1.0), _mean, [0.0], {"a": 0.5, "A": A}, "A", A,
+                                      bounds={"a": (0.0, 3.0), "A": (0.1, 5.0)},
+                                      integrator="rk")
+    assert info["status"] == "fold" and info["sweep"] == "a"
+    prob = PeriodicOrbitProblem(_rhs(1.0), [0.0], 1.0, params={"a": info["params"]["a"]},
+                                fixed={"A": value}, mean_conditions=[_mean], integrator="rk")
+    with pytest.raises(ShootingError):
+        prob.solve(params={"a": math.pi / 2 - 0.1}, fixed={"A": value * (1 - 1e-3)},
+                   fallback=False)
+    orbit = prob.solve(params={"a": math.pi / 2 - 0.1}, fixed={"A": value * (1 + 1e-3)},
+                       fallback=False)
+    assert orbit.residual < 1e-10
+    assert math.sin(orbit.params["a"]) == pytest.approx(L / (value * (1 + 1e-3)), rel=1e-8)
+
+
 def test_trim_error_carries_fraction():
     from periodic_flight.flight import TrimError
 
@@ -66,9 +103,24 @@ def test_hawkmoth_nearest_hover():
         trim(model)
     lam = info.value.max_weight_fraction
     assert 0.9 < lam < 1.0 and "% of its weight" in str(info.value)
+    # lambda* by the fold search; the earlier ipopt through CVODES gave 98.573 % as well
+    assert lam == pytest.approx(0.985733, abs=2e-6)
     r = nearest_hover(model)
     assert r.vary == "stroke_amplitude" and 0 < r.change < 0.05
     assert r.residual <= 1e-10 and "stroke_amplitude" in repr(r)
-    for name in ("alpha_d", "alpha_u"):
-        assert 10.0 < r.params_deg[name] < 80.0
-    assert np.isfinite(r.max_weight_fraction)
+    # measured +0.7013 % at the fold (ipopt through CVODES: +0.702 % reported), the trim at
+    # 1.001 times the fold change: alpha_d 44.07, alpha_u 46.02, phi_bar 10.26 deg
+    assert r.fold_change == pytest.approx(0.007013, abs=2e-6)
+    assert r.change == pytest.approx(r.fold_change * 1.001, rel=1e-9)
+    assert r.params_deg["alpha_d"] == pytest.approx(44.07, abs=0.05)
+    assert r.params_deg["alpha_u"] == pytest.approx(46.02, abs=0.05)
+    assert r.params_deg["phi_bar"] == pytest.approx(10.26, abs=0.05)
+    assert r.max_weight_fraction == pytest.approx(lam, abs=1e-8)
+    # the fold brackets the trim: just below it the standard trim fails
+    from periodic_flight.flight._trim import orbit_problem
+    from periodic_flight.shooting import ShootingError
+
+    below = r.original * (1 + 0.999 * r.fold_change)
+    with pytest.raises(ShootingError):
+        orbit_problem(model).solve(r.x0, params={k: r.params[k] for k in r.free},
+                                   fixed={"stroke_amplitude": below}, fallback=False)

@@ -11,6 +11,9 @@ from ._analyze import paper_results as paper_results
 from ._averaged import AveragedDerivatives as AveragedDerivatives
 from ._averaged import averaged_derivatives as averaged_derivatives
 from ._averaged import averaged_model as averaged_model
+from ._disturbance import DisturbanceResponse as DisturbanceResponse
+from ._disturbance import disturbance_response as disturbance_response
+from ._disturbance import disturbance_responses as disturbance_responses
 from ._eom import KINEMATIC_PARAMETERS as KINEMATIC_PARAMETERS
 from ._eom import STATES as STATES
 from ._eom import FlightModel as FlightModel

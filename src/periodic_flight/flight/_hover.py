@@ -5,21 +5,31 @@ conditions x(1) = x(0) and zero cycle means of u, w, θ:
 
     ẋ = f(t, x, p),   x(1) = x(0),   ∫₀¹ g(t, x, p) dt = 0,   g = (u, w, θ).
 
-This module only states the problem; a generic shooting solver finds the orbit.
+This module only states the problem; a generic shooting solver finds the orbit. It also states
+the cheap *held-body* problem (:func:`held_body_problem`) that gives the trim its first guess:
+the body held at x = 0, the cycle means of the loads it must be held with vanish,
+
+    ∫₀¹ X_A dt = 0,   ∫₀¹ Z_A dt + λ m g = 0,   ∫₀¹ M_A dt - λ g ∫₀¹ S_x dt = 0,
+
+with the loads at x = 0, ẋ = 0 (the wing-inertial terms S̈, ḣ of the equations of motion,
+:mod:`._eom`, are derivatives of periodic functions: their cycle means vanish), a Gauss
+quadrature over the wingbeat, no ODE.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import casadi as ca
 import numpy as np
+from numpy.polynomial.legendre import leggauss
 
 from ._eom import KINEMATIC_PARAMETERS, STATES, FlightModel
 
-__all__ = ["HoverProblem", "hover_problem"]
+__all__ = ["HeldBodyProblem", "HoverProblem", "held_body_problem", "hover_problem"]
 
 #: Default free parameters of the standard trim.
 STANDARD_FREE = ("alpha_d", "alpha_u", "phi_bar")
@@ -51,6 +61,10 @@ class HoverProblem:
         1 (time in wingbeats).
     states : tuple of str
         ``("u", "w", "q", "theta")``.
+    f_all, loads_all : casadi.Function
+        ``f`` and ``loads`` with all kinematic parameters as the third argument ``k`` (4,),
+        in the order of ``KINEMATIC_PARAMETERS``, so that the fixed ones can change without
+        rebuilding (see :meth:`kinematics`).
     """
 
     model: FlightModel
@@ -63,6 +77,29 @@ class HoverProblem:
     x0: np.ndarray = field(repr=False)
     period: float = 1.0
     states: tuple[str, ...] = STATES
+    f_all: ca.Function | None = field(default=None, repr=False)
+    loads_all: ca.Function | None = field(default=None, repr=False)
+
+    def with_fixed(self, fixed: Mapping | None = None) -> HoverProblem:
+        """The same problem with other values of the fixed parameters (nothing rebuilt).
+
+        ``f``, ``loads`` become thin wrappers of ``f_all``, ``loads_all``.
+        """
+        values = dict(self.fixed)
+        values.update({k: float(v) for k, v in (fixed or {}).items() if k not in self.free})
+        f, loads = _bind(self.free, values, self.f_all, self.loads_all, ca.MX)
+        return dataclasses.replace(self, fixed=MappingProxyType(values), f=f, loads=loads)
+
+    def kinematics(self, p, fixed: Mapping | None = None) -> np.ndarray:
+        """All kinematic parameters ``k`` (4,) from the free ones ``p`` and the fixed values.
+
+        ``fixed`` overrides :attr:`fixed` (names not free); the order is that of
+        ``KINEMATIC_PARAMETERS``.
+        """
+        values = dict(self.fixed)
+        values.update(fixed or {})
+        values.update(dict(zip(self.free, np.ravel(p).tolist())))
+        return np.array([values[name] for name in KINEMATIC_PARAMETERS], dtype=float)
 
 
 def hover_problem(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | None = None,
@@ -106,14 +143,221 @@ def hover_problem(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | No
     t = ca.SX.sym("t")
     x = ca.SX.sym("x", 4)
     p = ca.SX.sym("p", len(free))
-    params = dict(values)
-    params.update({name: p[i] for i, name in enumerate(free)})
-    eq = model.equations(t, x, params)
-    f = ca.Function("f", [t, x, p], [eq["xdot"]], ["t", "x", "p"], ["xdot"])
+    k = ca.SX.sym("k", len(KINEMATIC_PARAMETERS))
+    eq = model.equations(t, x, dict(zip(KINEMATIC_PARAMETERS, ca.vertsplit(k))))
+    f_all = ca.Function("f_all", [t, x, k], [eq["xdot"]], ["t", "x", "k"], ["xdot"])
+    loads_all = ca.Function("loads_all", [t, x, k], [eq["aero"], eq["inertial"]],
+                            ["t", "x", "k"], ["aero", "inertial"])
+    f, loads = _bind(free, values, f_all, loads_all, ca.SX)
     g = ca.Function("g", [t, x, p], [ca.vertcat(x[0], x[1], x[3])], ["t", "x", "p"], ["g"])
-    loads = ca.Function("loads", [t, x, p], [eq["aero"], eq["inertial"]], ["t", "x", "p"],
-                        ["aero", "inertial"])
     fixed_values = MappingProxyType({k: float(v) for k, v in values.items() if k not in free})
     return HoverProblem(model=model, free=free, fixed=fixed_values, f=f, g=g, loads=loads,
                         p0=np.array([values[name] for name in free], dtype=float),
-                        x0=np.zeros(4))
+                        x0=np.zeros(4), f_all=f_all, loads_all=loads_all)
+
+
+def _bind(free, values, f_all, loads_all, sym):
+    """``f(t, x, p)`` and ``loads(t, x, p)``: the free parameters in their slots of k."""
+    t, x, p = sym.sym("t"), sym.sym("x", 4), sym.sym("p", len(free))
+    k = ca.vertcat(*[p[free.index(name)] if name in free else float(values[name])
+                     for name in KINEMATIC_PARAMETERS])
+    f = ca.Function("f", [t, x, p], [f_all(t, x, k)], ["t", "x", "p"], ["xdot"])
+    loads = ca.Function("loads", [t, x, p], list(loads_all(t, x, k)), ["t", "x", "p"],
+                        ["aero", "inertial"])
+    return f, loads
+
+
+#: Gauss-Legendre nodes per smooth piece of the wingbeat (held-body quadrature).
+_GAUSS_NODES = 8
+
+
+def _wingbeat_quadrature(rotation_duration: float, n: int = _GAUSS_NODES):
+    """Composite Gauss-Legendre nodes and weights on [0, 1] with a piece per kinematic phase.
+
+    The breakpoints are the starts and ends of the flips (t = ±Δt_r/2, ½ ± Δt_r/2) and the
+    stroke reversals (t = 0, ½), where the loads are not smooth; on each piece the rule of
+    ``n`` nodes is exact for polynomials of degree 2n - 1.
+    """
+    h = 0.5 * rotation_duration
+    edges = np.array([0.0, h, 0.5 - h, 0.5, 0.5 + h, 1.0 - h, 1.0])
+    xi, wi = leggauss(n)
+    mid, half = 0.5 * (edges[1:] + edges[:-1]), 0.5 * np.diff(edges)
+    nodes = (mid[:, None] + half[:, None] * xi[None, :]).ravel()
+    weights = (half[:, None] * wi[None, :]).ravel()
+    return nodes, weights
+
+
+@dataclass(frozen=True, eq=False)
+class HeldBodyProblem:
+    r"""The hover with the body held at x = 0: three cycle-mean load balances, no ODE.
+
+    Attributes
+    ----------
+    model : FlightModel
+    residual : casadi.Function
+        ``residual(k, load) -> r`` (3,): the cycle means of the loads the held body must be
+        held with, per unit weight (see :func:`held_body_problem`); k (4,) all kinematic
+        parameters in the order of ``KINEMATIC_PARAMETERS``, ``load`` the weight fraction λ.
+    x0 : casadi.Function
+        ``x0(k) -> x0`` (4,): the linear estimate of (u, w, q, θ)(0) on the orbit.
+    nodes, weights : (nq,) ndarray
+        The quadrature over one wingbeat.
+    """
+
+    model: FlightModel
+    residual: ca.Function = field(repr=False)
+    x0: ca.Function = field(repr=False)
+    nodes: np.ndarray = field(repr=False)
+    weights: np.ndarray = field(repr=False)
+
+    def solve(self, unknowns=STANDARD_FREE, *, fixed: Mapping | None = None,
+              guess: Mapping | None = None, load: float = 1.0, tol: float = 1e-12,
+              max_iter: int = 50) -> dict:
+        """Solve ``residual = 0`` for three unknowns by Newton's method.
+
+        Parameters
+        ----------
+        unknowns : sequence of 3 str
+            From ``KINEMATIC_PARAMETERS`` and ``"load"`` (λ).
+        fixed : mapping, optional
+            Values (rad) of the other kinematic parameters (defaults of
+            :meth:`FlightModel.parameters`).
+        guess : mapping, optional
+            Guesses of the unknowns (default: the values of ``fixed`` / the defaults, λ =
+            ``load``).
+        load : float, default 1
+            λ when it is not an unknown.
+        tol, max_iter
+            ‖r‖∞ tolerance and iterations.
+
+        Returns
+        -------
+        dict
+            All kinematic parameters and ``"load"``, at the solution.
+
+        Raises
+        ------
+        RuntimeError
+            If Newton does not converge (with the residual).
+        """
+        unknowns = tuple(unknowns)
+        names = KINEMATIC_PARAMETERS + ("load",)
+        if len(unknowns) != 3 or any(u not in names for u in unknowns):
+            raise ValueError(f"unknowns={unknowns}: expected 3 of {names}")
+        values = dict(self.model.parameters(fixed))
+        values["load"] = float(load)
+        values.update(guess or {})
+        jac = self._jacobian(unknowns)
+        z = np.array([values[u] for u in unknowns], dtype=float)
+
+        def full(zz):
+            v = dict(values)
+            v.update(dict(zip(unknowns, zz.tolist())))
+            return np.array([v[n] for n in KINEMATIC_PARAMETERS]), v["load"]
+
+        r = np.array(self.residual(*full(z)), dtype=float).ravel()
+        for _ in range(max_iter):
+            if np.max(np.abs(r)) <= tol:
+                break
+            r_, J = (np.array(v, dtype=float) for v in jac(*full(z)))
+            dz = np.linalg.lstsq(J, -r_.ravel(), rcond=None)[0]
+            dz *= min(1.0, 0.3 / max(np.max(np.abs(dz)), 1e-300))  # at most ~17° a step
+            step = 1.0
+            while step > 1e-4:
+                rt = np.array(self.residual(*full(z + step * dz)), dtype=float).ravel()
+                if np.all(np.isfinite(rt)) and rt @ rt < (1 - 1e-4 * step) * (r @ r):
+                    break
+                step *= 0.5
+            else:
+                break  # no descent along the Newton direction: no root nearby
+            z, r = z + step * dz, rt
+        if not np.max(np.abs(r)) <= tol:
+            raise RuntimeError(f"held-body balance for {unknowns}: no convergence, "
+                               f"residual {np.max(np.abs(r)):.3g} (no root nearby)")
+        k, lam = full(z)
+        out = dict(zip(KINEMATIC_PARAMETERS, k.tolist()))
+        out["load"] = float(lam)
+        return out
+
+    def _jacobian(self, unknowns):
+        cache = self.__dict__.setdefault("_jacobians", {})
+        if unknowns not in cache:
+            k, lam = ca.MX.sym("k", len(KINEMATIC_PARAMETERS)), ca.MX.sym("load")
+            names = KINEMATIC_PARAMETERS + ("load",)
+            r = self.residual(k, lam)
+            jac = ca.jacobian(r, ca.vertcat(k, lam))
+            cache[unknowns] = ca.Function("held_jac", [k, lam], [r, ca.horzcat(
+                *[jac[:, names.index(u)] for u in unknowns])])
+        return cache[unknowns]
+
+
+def held_body_problem(model: FlightModel) -> HeldBodyProblem:
+    r"""The hover with the body held at x = 0 (the first guess of the trim).
+
+    Parameters
+    ----------
+    model : FlightModel
+        Insect and aerodynamic model (symbolic path needed).
+
+    Returns
+    -------
+    HeldBodyProblem
+
+    Notes
+    -----
+    With the body held (x = ẋ = 0) the equations of motion (:mod:`._eom`) leave the loads it
+    must be held with; their cycle means vanish in hover (the terms S̈, ḣ have zero mean):
+
+    .. math::
+
+        r(k, λ) = \frac{1}{W}\int_0^1 \bigl(X_A,\ Z_A + λ m g,\
+        M_A - λ g S_x\bigr)\,dt = 0,
+
+    W the weight, loads in the units of §5, by Gauss-Legendre quadrature on the pieces of the
+    wingbeat. The orbit's x(0) is estimated from the forcing b(t) = f(t, 0, k) alone (the
+    body's own dynamics are slow next to the wingbeat, |∂f/∂x| T ≪ 1): with b̃ = b - mean b,
+
+    .. math::
+
+        u(0) = -\int_0^1 (1-s)\,b̃_u\,ds, \quad q(0) = -\int_0^1 (1-s)\,b̃_q\,ds, \quad
+        θ(0) = \int_0^1 \tfrac12 s (1-s)\,b̃_q\,ds,
+
+    the periodic solution of ẋ = b̃ with zero mean u, w, θ (w like u).
+
+    Examples
+    --------
+    >>> from periodic_flight.aero import QuasiSteady
+    >>> from periodic_flight.flight import FlightModel, load_insect
+    >>> from periodic_flight.flight._hover import held_body_problem
+    >>> hb = held_body_problem(FlightModel(load_insect("dronefly"), QuasiSteady()))
+    >>> sorted(hb.solve())[:2]
+    ['alpha_d', 'alpha_u']
+    """
+    if not model.aero.symbolic:
+        raise ValueError(f"{model.aero!r} has no symbolic path; the held-body problem needs one")
+    ins, sc = model.insect, model.scales
+    t, lam = ca.SX.sym("t"), ca.SX.sym("load")
+    k = ca.SX.sym("k", len(KINEMATIC_PARAMETERS))
+    params = dict(zip(KINEMATIC_PARAMETERS, ca.vertsplit(k)))
+    wing = model.wing_motion(params)
+    t_si = sc.time * t
+    loads = model.aero.loads(wing, t_si, ca.SX.zeros(4), ca.SX.zeros(4))
+    s_x = model.wing_inertia_terms(wing, t_si)["S"][0]
+    g = ins.air.gravity if model.gravity else 0.0
+    held = ca.vertcat((loads[0]) / sc.force, (loads[1] + lam * ins.total_mass * g) / sc.force,
+                      (loads[2] - lam * g * s_x) / sc.moment) / sc.weight_nd
+    xdot = model.equations(t, ca.SX.zeros(4), params)["xdot"]
+    nodes, weights = _wingbeat_quadrature(ins.kinematics.rotation_duration)
+    n, w = nodes.size, ca.DM(weights)
+    km, lm = ca.MX.sym("k", len(KINEMATIC_PARAMETERS)), ca.MX.sym("load")
+    r_nodes = ca.Function("held_point", [t, k, lam], [held]).map(n)(
+        ca.DM(nodes).T, ca.repmat(km, 1, n), ca.repmat(lm, 1, n))
+    residual = ca.Function("held", [km, lm], [r_nodes @ w], ["k", "load"], ["r"])
+    b = ca.Function("forcing", [t, k], [xdot]).map(n)(ca.DM(nodes).T, ca.repmat(km, 1, n))
+    b = b - ca.repmat(b @ w, 1, n)
+    u0 = -(b @ ca.DM(weights * (1 - nodes)))
+    theta0 = b[2, :] @ ca.DM(weights * 0.5 * nodes * (1 - nodes))
+    x0 = ca.Function("held_x0", [km], [ca.vertcat(u0[0], u0[1], u0[2], theta0)], ["k"],
+                     ["x0"])
+    return HeldBodyProblem(model=model, residual=residual, x0=x0, nodes=nodes,
+                           weights=weights)

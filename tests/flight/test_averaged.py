@@ -109,3 +109,62 @@ def test_inputs_selection(dronefly_model, dronefly_hover):
     assert sys.input_labels == ["dalpha_d"]
     # more angle of attack in the downstroke: more lift, i.e. more negative Z
     assert d.input_derivatives[1, 0] < 0
+
+
+def test_fixed_point_rule_resolves_a_feature_at_the_reversal(dronefly_model):
+    """The graded rule against analytic integrals: smooth, and a sign smoothed at scale ε."""
+    from periodic_flight.flight._averaged import fixed_point_rule
+
+    t, w = fixed_point_rule(kink_times(dronefly_model))
+    assert np.all((t > 0) & (t < 1)) and np.all(w > 0)
+    assert w.sum() == pytest.approx(1.0, rel=1e-14)
+    assert w @ np.cos(2 * np.pi * t) ** 2 == pytest.approx(0.5, rel=1e-13)
+    for eps in (1e-4, 1e-7, 1e-9):
+        # t (t - ½) / ((t - ½)² + ε²)^½: the smoothed sign of the velocity at the reversal
+        exact = 0.5 * np.hypot(0.5, eps) - eps ** 2 * np.arcsinh(0.5 / eps)
+        assert w @ (t * (t - 0.5) / np.hypot(t - 0.5, eps)) == pytest.approx(exact, rel=1e-13)
+
+
+def test_fixed_point_means_against_adaptive_quadrature(dronefly_model, dronefly_hover, averaged):
+    """Second method: the adaptive (8/16-node) quadrature of the same integrand."""
+    from periodic_flight.flight._averaged import _fixed_point_parts
+    from periodic_flight.flight._linearize import _AlongOrbit
+
+    d = averaged.derivatives
+    parts = _fixed_point_parts(dronefly_model, (3, 2, 0, 1))
+    breaks = kink_times(dronefly_model)
+    along = _AlongOrbit(parts, lambda ts: np.zeros((4,) + np.shape(ts)),
+                        trim_parameters(dronefly_hover), (3, 10), breaks)
+    mean = along.mean(breakpoints=breaks)
+    scale = np.abs(mean).max()
+    assert np.abs(d.state_derivatives - mean[:, :4]).max() < 1e-11 * scale
+    assert np.abs(d.input_derivatives - mean[:, 4:8]).max() < 1e-11 * scale
+    assert d.mean_loads == pytest.approx(mean[:, 8], rel=1e-10)
+    # without the grading (16 uniform panels of 12 nodes, split at the kinks) it is not
+    plain = pf.PeriodicMatrix.mean(along, breakpoints=breaks)
+    assert np.abs(plain - mean).max() > 1e-7 * scale
+
+
+def test_other_aerodynamic_models_use_the_adaptive_quadrature(dronefly_model, dronefly_hover,
+                                                              averaged):
+    """A wrapped QuasiSteady (not recognised) takes the adaptive route: same numbers."""
+    from dataclasses import dataclass
+
+    from periodic_flight.aero import AeroModel
+    from periodic_flight.flight import FlightModel
+
+    @dataclass(frozen=True, eq=False)
+    class Wrapped(AeroModel):
+        base: AeroModel
+        symbolic = True
+
+        def loads(self, wing, t, x, xdot=None):
+            return self.base.loads(wing, t, x, xdot)
+
+    model = FlightModel(dronefly_model.insect, Wrapped(dronefly_model.aero))
+    d, ref = averaged_derivatives(model, dronefly_hover), averaged.derivatives
+    scale = np.abs(ref.state_derivatives).max()
+    assert np.abs(d.state_derivatives - ref.state_derivatives).max() < 1e-11 * scale
+    assert d.input_derivatives == pytest.approx(ref.input_derivatives, rel=1e-9, abs=1e-12)
+    assert d.mean_loads == pytest.approx(ref.mean_loads, rel=1e-10)
+    assert d.pitch_inertia == pytest.approx(ref.pitch_inertia, rel=1e-13)

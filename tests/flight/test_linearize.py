@@ -1,5 +1,7 @@
 """LTP model of the hover (model reference §9, §10): AD against the paper's central differences."""
 
+import shutil
+
 import numpy as np
 import pytest
 from scipy.integrate import quad
@@ -145,3 +147,45 @@ def test_mode_structure(dronefly_model, dronefly_hover, ltp_ad):
     assert "averaged (§11)" in text and "cycle mean of A(t)" in text and "doubles" in text
     handles = result.plot()
     assert len(handles.axes) == 2 and ("averaged", "roots") in handles.lines
+
+
+def test_functions_are_built_once_per_model(dronefly_model, dronefly_hover, ltp_ad, monkeypatch):
+    """A second linearisation and averaged model reuse the CasADi functions of the model."""
+    from periodic_flight.flight import FlightModel, averaged_model
+
+    averaged_model(dronefly_model, dronefly_hover)  # builds the fixed-point function
+
+    def rebuild(*args, **kwargs):
+        raise AssertionError("equations rebuilt")
+
+    monkeypatch.setattr(FlightModel, "equations", rebuild)
+    sys = linearize(dronefly_model, dronefly_hover)
+    assert sys.A._fun is ltp_ad.A._fun and sys.B._fun is ltp_ad.B._fun
+    t = np.array([0.1, 0.4, 0.77])
+    assert np.array_equal(sys.A(t), ltp_ad.A(t))
+    assert np.array_equal(sys.A(0.4), ltp_ad.A(t)[1])
+    averaged_model(dronefly_model, dronefly_hover)
+    # the cache is per model: an equal but distinct model builds its own functions
+    other = FlightModel(dronefly_model.insect, dronefly_model.aero)
+    with pytest.raises(AssertionError, match="rebuilt"):
+        linearize(other, dronefly_hover)
+
+
+def test_mapped_evaluation_in_chunks(ltp_ad):
+    # more times than one mapped call takes (chunks, padded last chunk) against one by one
+    t = np.linspace(0.0, 1.0, 301)
+    many = ltp_ad.A(t)
+    assert many.shape == (301, 4, 4)
+    for i in (0, 150, 255, 256, 300):
+        assert np.allclose(many[i], ltp_ad.A(float(t[i])), rtol=1e-14, atol=1e-14)
+
+
+@pytest.mark.slow  # compiles A(t) with gcc: 2-15 s depending on the machine's load
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="jit=True needs a C compiler (gcc)")
+def test_compiled_functions_give_the_same_values(dronefly_model, dronefly_hover, ltp_ad):
+    sys = linearize(dronefly_model, dronefly_hover, inputs=(), jit=True)
+    t = np.linspace(0.0, 1.0, 41)
+    assert np.allclose(sys.A(t), ltp_ad.A(t), rtol=1e-14, atol=1e-14 * np.abs(ltp_ad.A(t)).max())
+    assert sys.A(0.3) == pytest.approx(ltp_ad.A(0.3), rel=1e-14, abs=1e-14)
+    again = linearize(dronefly_model, dronefly_hover, inputs=(), jit=True)
+    assert again.A._fun.fun is sys.A._fun.fun  # compiled once per model

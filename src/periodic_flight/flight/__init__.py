@@ -11,6 +11,8 @@ from ._analyze import paper_results as paper_results
 from ._averaged import AveragedDerivatives as AveragedDerivatives
 from ._averaged import averaged_derivatives as averaged_derivatives
 from ._averaged import averaged_model as averaged_model
+from ._defect_trim import NumericTrimResult as NumericTrimResult
+from ._defect_trim import trim_numeric as trim_numeric
 from ._disturbance import DisturbanceResponse as DisturbanceResponse
 from ._disturbance import disturbance_response as disturbance_response
 from ._disturbance import disturbance_responses as disturbance_responses
@@ -35,6 +37,12 @@ from ._linearize import linearize as linearize
 from ._nearest import NearestHover as NearestHover
 from ._nearest import max_weight_fraction as max_weight_fraction
 from ._nearest import nearest_hover as nearest_hover
+from ._numeric_aero import CorrectedAero as CorrectedAero
+from ._numeric_aero import linearize_numeric as linearize_numeric
+from ._numeric_aero import tabulated_model as tabulated_model
+from ._numeric_analyze import analyze_numeric as analyze_numeric
+from ._numeric_averaged import averaged_derivatives_numeric as averaged_derivatives_numeric
+from ._numeric_averaged import averaged_model_numeric as averaged_model_numeric
 from ._stability import Mode as Mode
 from ._stability import StabilityAnalysis as StabilityAnalysis
 from ._stability import StabilityPlot as StabilityPlot

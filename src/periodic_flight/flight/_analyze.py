@@ -38,13 +38,16 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
 __all__ = ["FlightAnalysis", "analyze", "paper_results", "AERO_MODELS"]
 
 #: Aerodynamic models ``analyze`` knows by name.
-AERO_MODELS = ("quasi-steady",)
+AERO_MODELS = ("quasi-steady", "cfd")
 
 #: Input of the Bode comparison and the outputs shown (pitch control by the mean stroke angle).
 BODE_INPUT = "phi_bar"
 BODE_OUTPUTS = ("u", "q")
 
 _CASES = ("a", "b", "c", "d")
+
+#: Names of the three linear predictions (as in the stability and disturbance results).
+_LTP, _AVG, _CMEAN = "Floquet (LTP)", "averaged (§11)", "cycle mean of A(t)"
 
 
 def paper_results(insect: str) -> dict:
@@ -76,13 +79,20 @@ def _make_aero(aero):
         return aero
     if aero in ("quasi-steady", "qs", None):
         return QuasiSteady()
+    if aero == "cfd":
+        from ..cfd import SectionCFD
+
+        return SectionCFD()
     raise ValueError(f"aero={aero!r}: use one of {AERO_MODELS} or an AeroModel instance")
 
 
 def _aero_name(aero) -> str:
     from ..aero import QuasiSteady
+    from ..cfd import SectionCFD
 
-    return "quasi-steady" if isinstance(aero, QuasiSteady) else type(aero).__name__
+    if isinstance(aero, QuasiSteady):
+        return "quasi-steady"
+    return "cfd" if isinstance(aero, SectionCFD) else type(aero).__name__
 
 
 def _roots(values) -> list:
@@ -314,16 +324,19 @@ def _bode_summary(data: _BodeData) -> dict:
            "models": "averaged model of §11 vs LTP fundamental and first sidebands",
            "omega_rad_per_wingbeat": [float(omega[0]), float(omega[-1])],
            "htf_relative_truncation_estimate": float(H.relative_truncation_error), "gap_db": {}}
+    band = omega <= math.pi  # below half the wingbeat frequency: where the body modes live
+    out["gap_band_rad_per_wingbeat"] = [float(omega[band][0]), float(omega[band][-1])]
     for i, name in enumerate(BODE_OUTPUTS):
         g00 = np.abs(H.element(0, 0).frdata[i, 0])
         ga = np.abs(G[i, 0])
         side = np.maximum(np.abs(H.element(1, 0).frdata[i, 0]),
                           np.abs(H.element(-1, 0).frdata[i, 0]))
-        gap = 20 * np.log10(g00 / ga)
+        gap = 20 * np.log10(g00[band] / ga[band])
         k = int(np.argmax(np.abs(gap)))
-        out["gap_db"][name] = {"max_abs_db": float(abs(gap[k])), "at_omega": float(omega[k]),
-                               "max_sideband_over_fundamental_db":
-                                   float(np.max(20 * np.log10(side / g00)))}
+        out["gap_db"][name] = {"max_abs_db": float(abs(gap[k])),
+                               "at_omega": float(omega[band][k]),
+                               "max_sideband_over_peak_fundamental_db":
+                                   float(20 * np.log10(side.max() / g00.max()))}
     return out
 
 
@@ -333,14 +346,16 @@ def _bode_omega():
 
 
 def _bode_figure(an: FlightAnalysis):
+    import matplotlib.pyplot as plt
+
     from ..ltp import bode_compare
 
     data = an._bode
+    plt.figure(figsize=(8, 8))  # python-control draws into the current figure
     cplt = bode_compare(data.ltp, data.lti, sidebands=1, htf=data.htf, dB=True,
                         title=f"{an.insect.name}: averaged (§11) vs LTP, input δφ̄")
     for ax in cplt.axes[-1]:
         ax.set_xlabel("ω (rad per wingbeat)")
-    cplt.figure.set_size_inches(8, 8)
     return cplt.figure
 
 
@@ -354,7 +369,9 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
         A built-in name (``periodic-flight insects``), a TOML file, loaded data, or a model
         (then ``aero`` is ignored).
     aero : str or AeroModel
-        ``"quasi-steady"`` (default) or an aerodynamic model instance.
+        ``"quasi-steady"`` (default), ``"cfd"`` (:class:`periodic_flight.cfd.SectionCFD`) or
+        an aerodynamic model instance. A numeric (non-symbolic) model is analysed by
+        :func:`analyze_numeric`: trim by defect correction, derivatives by ±Δ runs.
     hover : TrimResult or NearestHover, optional
         A hover of this model already computed (skips the trim).
     nearest : bool, default True
@@ -409,6 +426,10 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
         model = FlightModel(data, _make_aero(aero))
         aero_name = aero if isinstance(aero, str) else _aero_name(aero)
     data = model.insect
+    if not model.aero.symbolic:  # CFD or another numeric model: defect correction, ±Δ runs
+        from ._numeric_analyze import analyze_numeric
+
+        return analyze_numeric(model, hover=hover, bode=bode, progress=progress)
     if hover is None:
         say(f"{data.name}: trim ({aero_name})")
         hover = trim(model, nearest=nearest)
@@ -427,7 +448,7 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
 
         say(f"{data.name}: disturbance simulations {tuple(disturbances)}")
         responses = disturbance_responses(model, hover, cases=tuple(disturbances), sys=sys,
-                                          averaged=avg)
+                                          averaged=avg, cycle_mean=cmean)
         lap("disturbances")
     bode_info, bode_data = {}, None
     if bode:
@@ -500,8 +521,8 @@ def _report(an: FlightAnalysis) -> str:
           "u = w = q = θ = 0, cycle-mean aerodynamic derivatives, no wing inertia). *Cycle "
           "mean of A(t)*: first-order averaging of the LTP model along the oscillating orbit "
           "(not in the paper).", "",
-          "| mode | Floquet (ours) | Floquet (paper) | averaged §11 (ours) | averaged (paper) "
-          "| cycle mean of A(t) |", "|---|---|---|---|---|---|"]
+          "| mode | Floquet (ours) | Floquet (paper) | averaged (§11), ours "
+          "| averaged (§11), paper | cycle mean of A(t) |", "|---|---|---|---|---|---|"]
     ours_f, ours_a = _by_mode(st.modes["floquet"]), _by_mode(st.modes["averaged"])
     ours_c = _by_mode(st.modes["cycle_mean"])
     pap_f = _paper_modes(paper.get("floquet", []))
@@ -512,7 +533,7 @@ def _report(an: FlightAnalysis) -> str:
                  f"{_root_or(ours_a.get(kind))} | {_root_or(pap_a.get(kind))} | "
                  f"{_root_or(ours_c.get(kind))} |")
     L += ["", "Doubling (growing) or halving times, in wingbeats:", "",
-          "| mode | Floquet | averaged §11 | cycle mean |", "|---|---|---|---|"]
+          "| mode | Floquet | averaged (§11) | cycle mean of A(t) |", "|---|---|---|---|"]
     tf = {m.kind: m for m in st.modes["floquet"]}
     ta = {m.kind: m for m in st.modes["averaged"]}
     tc = {m.kind: m for m in st.modes["cycle_mean"]}
@@ -532,28 +553,31 @@ def _report(an: FlightAnalysis) -> str:
     # ---- disturbances
     if an.disturbances:
         L += ["## Disturbance simulations (§12)", "",
-              "Error of each linear prediction of δx = x − x₀(t) against the nonlinear "
-              "simulation (max over the horizon and the states of |δx_lin − δx_nl|, divided by "
-              "max |δx_nl| of that state; the largest over the states).", "",
-              "| case | horizon (wingbeats) | Floquet (LTP) | averaged §11 | cycle mean |",
+              "Overall error of each linear prediction of δx = x − x₀(t) against the nonlinear "
+              "simulation: max over the horizon and the states of |δx_lin − δx_nl|, divided by "
+              "the largest |δx_nl| (per-state errors in summary.json; δw is second order in the "
+              "disturbance, so no linear model predicts it).", "",
+              "| case | horizon (wingbeats) | Floquet (LTP) | averaged (§11) "
+              "| cycle mean of A(t) |",
               "|---|---|---|---|---|"]
         for case, r in an.disturbances.items():
-            e = r.to_dict()
-            errs = e.get("errors", {})
-            L.append(f"| {case}: {r.description} | {float(r.timepts[-1]):.3g} | "
-                     f"{_pct(errs.get('ltp'))} | {_pct(errs.get('averaged'))} | "
-                     f"{_pct(errs.get('cycle_mean'))} |")
+            errs = {k: v["overall"] for k, v in r.errors.items()}
+            L.append(f"| {case}: {r.description} | {r.horizon:.3g} | "
+                     f"{_pct(errs.get(_LTP))} | {_pct(errs.get(_AVG))} | "
+                     f"{_pct(errs.get(_CMEAN))} |")
         L.append("")
     # ---- bode
     if an.bode:
         L += ["## Bode comparison (input δφ̄)", "",
-              "Largest gap between the averaged model (§11) and the LTP fundamental Ĝ₀₀, and "
-              "the largest first sideband relative to the fundamental:", "",
-              "| output | max gap (dB) | at ω (rad/wingbeat) | sideband / fundamental (dB) |",
+              "Largest gap between the averaged model (§11) and the LTP fundamental Ĝ₀₀ for "
+              "ω ≤ π rad per wingbeat (half the wingbeat frequency; the body modes live there), "
+              "and the largest first sideband Ĝ±1,0 relative to the peak of the fundamental:",
+              "",
+              "| output | max gap (dB) | at ω (rad/wingbeat) | max sideband / peak Ĝ₀₀ (dB) |",
               "|---|---|---|---|"]
         for name, g in an.bode["gap_db"].items():
             L.append(f"| {name} | {g['max_abs_db']:.2f} | {g['at_omega']:.3g} | "
-                     f"{g['max_sideband_over_fundamental_db']:.1f} |")
+                     f"{g['max_sideband_over_peak_fundamental_db']:.1f} |")
         L.append("")
     # ---- gaps
     L += ["## Gaps to the paper and their reasons", ""]

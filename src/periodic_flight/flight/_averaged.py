@@ -25,19 +25,21 @@ import casadi as ca
 import control
 import numpy as np
 
+from ..aero import QuasiSteady
 from ._eom import KINEMATIC_PARAMETERS, STATES, FlightModel
 from ._linearize import (
     INPUT_NAMES,
+    REVERSAL_TIMES,
     _AlongOrbit,
+    _cached,
+    _equations,
     _input_parameters,
-    _named,
-    _symbols,
     aero_loads_function,
     kink_times,
     trim_parameters,
 )
 
-__all__ = ["AveragedDerivatives", "averaged_derivatives", "averaged_model"]
+__all__ = ["AveragedDerivatives", "averaged_derivatives", "averaged_model", "fixed_point_rule"]
 
 
 def _frozen(a):
@@ -158,36 +160,104 @@ def averaged_derivatives(model: FlightModel, trim, *,
 
     Notes
     -----
-    ``∂L/∂x`` and ``∂L/∂p`` by AD at ``(t, x = 0, p₀)``, L the aerodynamic loads at zero body
-    acceleration (the rate derivatives are neglected, as in the paper); cycle means by
-    composite Gauss–Legendre quadrature split at :func:`kink_times`. I = ∫ I(t) dt. The wings'
-    weight moment M_G enters only the reported imbalance: like §11 the model drops its
-    θ-derivative (−g S̄_z, small).
+    ``∂L/∂x`` and ``∂L/∂p`` by AD at ``(t, x = 0, p₀)`` (one Jacobian in (x, p), built once per
+    model), L the aerodynamic loads at zero body acceleration (the rate derivatives are
+    neglected, as in the paper); I = ∫ I(t) dt. The wings' weight moment M_G enters only the
+    reported imbalance: like §11 the model drops its θ-derivative (−g S̄_z, small).
+
+    Cycle means, for :class:`~periodic_flight.aero.QuasiSteady` loads, by a fixed composite
+    Gauss–Legendre rule (:func:`fixed_point_rule`): with the body at rest every element's
+    velocity ``r φ̇ (n × x_w)`` vanishes exactly at the stroke reversals, so the sharp features
+    of the loads (the speed floor ε, the smoothed lift sign) all sit at t = 0, ½, where the
+    panels are graded geometrically. Other aerodynamic models: adaptive Gauss–Legendre
+    quadrature (8/16 nodes, panels bisected to a relative 1e-9).
     """
     names = _input_parameters(inputs)
     p0 = trim_parameters(trim)
+    cols = tuple(KINEMATIC_PARAMETERS.index(n) for n in names)
+    parts = _fixed_point_parts(model, cols)
     breaks = kink_times(model)
-    loads = aero_loads_function(model)
-    t, x, p = _symbols()
-    cols = [KINEMATIC_PARAMETERS.index(n) for n in names]
-    L = loads(t, x, p)
-    eq = model.equations(t, x, _named(p))
-    m_g = ca.substitute(eq["gravity_moment"], x, ca.DM.zeros(4))
-    parts = ca.Function("parts", [t, x, p],
-                        [ca.horzcat(ca.jacobian(L, x), ca.jacobian(L, p)[:, cols], L,
-                                    ca.vertcat(eq["pitch_inertia"], m_g, 0))])
-
-    def at_rest(ts):
-        return np.zeros((4,) + np.shape(ts))
-
-    width = 4 + len(cols) + 2
-    mean = _AlongOrbit(parts, at_rest, p0, (3, width), breaks).mean(breakpoints=breaks)
+    if isinstance(model.aero, QuasiSteady):
+        t, w = fixed_point_rule(breaks)
+        mean = np.tensordot(w, parts(t, np.zeros((4, t.size)), p0), axes=(0, 0))
+    else:  # features elsewhere (e.g. the nodes of a table in phase): adaptive quadrature
+        at_rest = _AlongOrbit(parts, lambda ts: np.zeros((4,) + np.shape(ts)), p0,
+                              (3, parts.cols), breaks)
+        mean = at_rest.mean(breakpoints=breaks)
     sc = model.scales
     return AveragedDerivatives(
         insect=model.insect.name, state_derivatives=mean[:, :4],
         input_derivatives=mean[:, 4:4 + len(cols)], inputs=tuple(names), mass=sc.mass_nd,
         pitch_inertia=float(mean[0, -1]), gravity=sc.gravity_nd if model.gravity else 0.0,
         mean_loads=mean[:, -2], wing_weight_moment=float(mean[1, -1]))
+
+
+#: Grading of the fixed-point rule: panel ends t_r ± w₀ σᵏ (k < levels) at each reversal t_r,
+#: down to 0.02 · 0.25¹⁴ ≈ 7e-11 wingbeats, below the time scale ε / |dv/dt| of the speed
+#: floor; 12 nodes per panel.
+_GRADING = {"width": 0.02, "ratio": 0.25, "levels": 15, "nodes": 12}
+
+
+def fixed_point_rule(breakpoints=()) -> tuple[np.ndarray, np.ndarray]:
+    r"""Nodes and weights of the cycle means at the fixed point, composite Gauss–Legendre.
+
+    Parameters
+    ----------
+    breakpoints : sequence of float
+        Further panel ends in [0, 1) (the kinks of the kinematics).
+
+    Returns
+    -------
+    t : (n,) ndarray
+        Nodes in [0, 1] (wingbeats).
+    w : (n,) ndarray
+        Weights, ``∫₀¹ g dt ≈ Σ w_i g(t_i)``.
+
+    Notes
+    -----
+    Panels: 16 uniform, split at ``breakpoints`` and at ``t_r ± w₀ σᵏ``, k = 0 … K−1, next to
+    each stroke reversal t_r ∈ {0, ½, 1} (w₀ = 0.02, σ = ¼, K = 15); 12 nodes each (exact for
+    polynomials of degree 23 per panel). A geometric mesh resolves a feature of any width down
+    to the smallest panel at a cost logarithmic in its width. Measured for the quasi-steady
+    dronefly hover: the means of :func:`averaged_derivatives` agree with an adaptive
+    (8/16-node, relative 1e-9) quadrature to 4e-14 of the largest entry and 1e-10 relative
+    entry by entry, with 960 nodes instead of ~15 000.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from periodic_flight.flight._averaged import fixed_point_rule
+    >>> t, w = fixed_point_rule((0.15, 0.35, 0.65, 0.85))
+    >>> eps = 1e-8                        # |t - ½| smoothed on the scale ε
+    >>> exact = 0.5 * np.hypot(0.5, eps) + eps**2 * np.arcsinh(0.5 / eps)
+    >>> bool(abs(w @ np.hypot(t - 0.5, eps) / exact - 1) < 1e-13)
+    True
+    """
+    g = _GRADING
+    steps = g["width"] * g["ratio"] ** np.arange(g["levels"])
+    graded = [r + s * steps for r in REVERSAL_TIMES + (1.0,) for s in (-1.0, 1.0)]
+    edges = np.concatenate([np.linspace(0.0, 1.0, 17), np.mod(breakpoints, 1.0), *graded])
+    edges = np.unique(edges[(edges >= 0.0) & (edges <= 1.0)])
+    c, b = np.polynomial.legendre.leggauss(g["nodes"])
+    h = np.diff(edges)
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    t = (mid[:, None] + 0.5 * h[:, None] * c[None, :]).ravel()
+    w = (0.5 * h[:, None] * b[None, :]).ravel()
+    return t, w
+
+
+def _fixed_point_parts(model: FlightModel, cols: tuple):
+    """``(∂L/∂x, ∂L/∂p_cols, L, (I, M_G, 0))`` at x = 0 as one (3, 4 + m + 2) function (cached)."""
+    def build():
+        t, x, p, eq = _equations(model)
+        loads = aero_loads_function(model)(t, x, p)
+        z = ca.vertcat(x, *[p[i] for i in cols])  # one Jacobian: shared AD sweeps
+        parts = ca.horzcat(ca.jacobian(loads, z), loads,
+                           ca.vertcat(eq["pitch_inertia"], eq["gravity_moment"], 0))
+        parts = ca.substitute(parts, x, ca.DM.zeros(4))
+        return ca.Function("parts", [t, x, p], [parts], ["t", "x", "p"], ["parts"])
+
+    return _cached(model, ("parts", cols), build)
 
 
 def averaged_model(model: FlightModel, trim, *,

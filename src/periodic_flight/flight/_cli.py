@@ -80,10 +80,10 @@ def _analyze(args: argparse.Namespace) -> int:
             cells.append("-" if v is None else (f"{v.real:+.4f}{abs(v.imag):+.4f}j"
                                                  if v.imag else f"{v.real:+.4f}"))
         print(f"  {kind:<17}" + "".join(f"{c:>22}" for c in cells))
-    for case, d in s["disturbances"].items():
-        e = d.get("errors", {})
-        print(f"  disturbance {case}: error Floquet {100 * e.get('ltp', float('nan')):.2f} %, "
-              f"averaged {100 * e.get('averaged', float('nan')):.2f} %")
+    for case, r in an.disturbances.items():
+        e = {k: 100 * v["overall"] for k, v in r.errors.items()}
+        print(f"  disturbance {case} ({r.description}): error " +
+              ", ".join(f"{k} {v:.2f} %" for k, v in e.items()))
     print(f"  time: {s['timing_s'].get('total', float('nan')):.1f} s")
     print(f"report: {paths['report.md']}")
     return 0
@@ -102,8 +102,9 @@ def register(subparsers) -> None:
                     "writes summary.json, report.md, figures and orbit.npz.")
     a.add_argument("insect", help="a built-in insect (see 'periodic-flight insects') or a "
                                   "TOML file")
-    a.add_argument("--aero", default="quasi-steady", choices=["quasi-steady"],
-                   help="aerodynamic model (default quasi-steady)")
+    a.add_argument("--aero", default="quasi-steady", choices=["quasi-steady", "cfd"],
+                   help="aerodynamic model: quasi-steady (default) or cfd (2D Navier-Stokes "
+                        "of the r2 section, strip similarity; minutes, cached)")
     a.add_argument("--out", default=None, help="output folder (default out/analyze/INSECT)")
     a.add_argument("--cases", default="a,b,c,d",
                    help="disturbance cases of section 12, comma separated ('' for none)")

@@ -27,10 +27,19 @@ in between), then O(Δ²) for Δ ≲ 4e-4 (4.5e-6, 1.1e-6, 2.6e-7 at 4e-4, 2e-4,
 reversals, where a blade element's velocity passes within the speed floor ε of zero, the loads
 are not differentiable at the Δ scale at all and pointwise errors of ~2e-3 in A stay even at
 Δ = 1e-5; they do not reach the exponents.
+
+Cost: the symbolic equations and the CasADi functions (f, A, B, the loads, the central-difference
+A with Δ as an input) are derived once per :class:`FlightModel` and kept while the model lives,
+so a second :func:`linearize` of the same model builds nothing. A(t) and B(t) at an array of
+times are one mapped call (the orbit state evaluated at all times at once); the Floquet
+analysis asks for 14 times per collocation step and gets one call of a 14-wide map.
 """
 
 from __future__ import annotations
 
+import os
+import tempfile
+import weakref
 from dataclasses import dataclass
 
 import casadi as ca
@@ -38,7 +47,6 @@ import numpy as np
 
 from ..aero import AeroModel
 from ..ltp import LTPSystem, PeriodicMatrix, ltp
-from ..shooting._linearize import map_along
 from ._eom import KINEMATIC_PARAMETERS, STATES, FlightModel
 
 __all__ = ["INPUT_NAMES", "linearize", "kink_times"]
@@ -47,6 +55,8 @@ __all__ = ["INPUT_NAMES", "linearize", "kink_times"]
 INPUT_NAMES = {"stroke_amplitude": "dPhi", "phi_bar": "dphi_bar", "alpha_d": "dalpha_d",
                "alpha_u": "dalpha_u"}
 _METHODS = ("ad", "central")
+#: Stroke reversals (φ̇ = 0 for φ = φ̄ + ½Φ cos 2πt, §4), in wingbeats.
+REVERSAL_TIMES = (0.0, 0.5)
 
 
 def kink_times(model: FlightModel) -> tuple[float, ...]:
@@ -58,21 +68,129 @@ def kink_times(model: FlightModel) -> tuple[float, ...]:
     """
     half = 0.5 * model.insect.kinematics.rotation_duration
     return tuple(sorted(float(np.mod(t, 1.0)) for t in
-                        (0.0, 0.5, -half, half, 0.5 - half, 0.5 + half)))
+                        REVERSAL_TIMES + (-half, half, 0.5 - half, 0.5 + half)))
+
+
+# ---- CasADi functions, built once per model -----------------------------------------------
+#: model -> {key: _Mapped}; a FlightModel is immutable, so its functions never go stale.
+_FUNCTIONS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+#: Evaluations of more times than this are split into chunks of ``_CHUNK`` (one mapped
+#: function each), the last chunk padded to a multiple of ``_PAD``: few mapped functions, and
+#: never more than ``_PAD - 1`` wasted evaluations.
+_EXACT, _CHUNK, _PAD = 64, 256, 32
+#: Options of the functions that the Jacobians are taken of: common subexpression
+#: elimination there makes A ~6 % cheaper (on the Jacobians themselves it costs more to build
+#: than it saves).
+_OPTIONS = {"cse": True}
+#: CasADi JIT through the system C compiler (``jit=True``), temporary files in the temp folder.
+_JIT = {"jit": True, "compiler": "shell", "jit_cleanup": True,
+        "jit_options": {"flags": ["-O1"], "verbose": False,
+                        "directory": tempfile.gettempdir() + os.sep}}
+
+
+class _Mapped:
+    """A CasADi function ``fun(t, x, p)`` and its mapped copies, evaluated at many times."""
+
+    def __init__(self, fun: ca.Function):
+        self.fun = fun
+        self.rows, self.cols = fun.size_out(0)
+        self._maps: dict = {}
+
+    def _map(self, size: int) -> ca.Function:
+        mapped = self._maps.get(size)
+        if mapped is None:
+            mapped = self._maps[size] = self.fun.map(size)
+        return mapped
+
+    def __call__(self, times: np.ndarray, states: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """``fun`` at ``times`` (nt,), states (4, nt), one parameter vector: (nt, rows, cols)."""
+        nt = times.size
+        p = p.reshape(-1, 1)  # one column: CasADi repeats it over the mapped calls
+        if nt <= _EXACT:
+            chunks = [(0, nt, nt)]
+        else:
+            starts = range(0, nt, _CHUNK)
+            chunks = [(a, min(a + _CHUNK, nt), _CHUNK) for a in starts]
+            a, b, _ = chunks[-1]
+            chunks[-1] = (a, b, -(-(b - a) // _PAD) * _PAD)
+        out = np.empty((self.rows, nt, self.cols))
+        for a, b, size in chunks:
+            t, x = times[None, a:b], states[:, a:b]
+            if size > b - a:  # pad by repeating the last time
+                t = np.pad(t, ((0, 0), (0, size - (b - a))), mode="edge")
+                x = np.pad(x, ((0, 0), (0, size - (b - a))), mode="edge")
+            value = self._map(size)(t, x, p).full()
+            out[:, a:b] = value.reshape(self.rows, size, self.cols)[:, :b - a]
+        return out.transpose(1, 0, 2)
+
+
+def _cached(model: FlightModel, key, build) -> _Mapped:
+    """The function ``key`` of ``model``, built by ``build() -> ca.Function`` on first use."""
+    store = _FUNCTIONS.setdefault(model, {})
+    mapped = store.get(key)
+    if mapped is None:
+        mapped = store[key] = _Mapped(build())
+    return mapped
+
+
+def _compiled(model: FlightModel, key, source: _Mapped) -> _Mapped:
+    """``source`` compiled to C (CasADi JIT), once per model."""
+    def build():
+        fun = source.fun
+        sx = fun.sx_in()
+        try:
+            return ca.Function(fun.name(), sx, fun.call(sx), fun.name_in(), fun.name_out(),
+                               _JIT)
+        except RuntimeError as err:
+            raise RuntimeError(
+                f"jit=True: compiling {fun.name()}(t) with the system C compiler failed; "
+                f"install one (gcc) or use jit=False. CasADi said: {err}") from err
+
+    return _cached(model, ("jit",) + tuple(key), build)
+
+
+class _Lazy:
+    """A :func:`_compiled` function, compiled on its first evaluation (B(t) may never be)."""
+
+    def __init__(self, model: FlightModel, key, source: _Mapped):
+        self._args = (model, key, source)
+        self._mapped: _Mapped | None = None
+
+    def _get(self) -> _Mapped:
+        if self._mapped is None:
+            self._mapped = _compiled(*self._args)
+        return self._mapped
+
+    @property
+    def fun(self) -> ca.Function:
+        """The compiled CasADi function."""
+        return self._get().fun
+
+    def __call__(self, times, states, p):
+        """As :meth:`_Mapped.__call__`."""
+        return self._get()(times, states, p)
+
+
+def _equations(model: FlightModel):
+    """Symbols ``(t, x, p)`` and ``model.equations`` in them, SX, derived once per model."""
+    store = _FUNCTIONS.setdefault(model, {})
+    if "equations" not in store:
+        t, x, p = _symbols()
+        store["equations"] = (t, x, p, model.equations(t, x, _named(p)))
+    return store["equations"]
 
 
 # ---- periodic matrices evaluated along a state history ------------------------------------
 class _AlongOrbit(PeriodicMatrix):
     """``M(t) = fun(t, x(t), p)`` for a CasADi function and a state history x(t), vectorised."""
 
-    def __init__(self, fun: ca.Function, state, p, shape, breakpoints=()):
+    def __init__(self, fun: _Mapped, state, p, shape, breakpoints=()):
         self._fun = fun
         self._state = state
         self._p = np.asarray(p, dtype=float)
         self.period = 1.0
         self.shape = tuple(shape)
         self._breaks = tuple(breakpoints)
-        self._maps: dict = {}
 
     @property
     def breakpoints(self) -> tuple:
@@ -80,7 +198,8 @@ class _AlongOrbit(PeriodicMatrix):
         return self._breaks
 
     def _eval(self, t):
-        return np.array(self._fun(t, self._state(t), self._p)).reshape(self.shape)
+        value = self._fun.fun(t, np.asarray(self._state(t), dtype=float), self._p)
+        return value.full().reshape(self.shape)
 
     def mean(self, *, breakpoints=()) -> np.ndarray:
         """Cycle mean ∫₀¹ M(t) dt by adaptive Gauss–Legendre quadrature (relative ~1e-11).
@@ -125,11 +244,10 @@ class _AlongOrbit(PeriodicMatrix):
             return self._eval(float(t))
         t = np.asarray(t, dtype=float)
         flat = t.ravel()
-        nt = flat.size
-        if nt == 0:
+        if flat.size == 0:
             return np.zeros(t.shape + self.shape)
-        (out,) = map_along(self._fun, self._maps, flat, self._state, self._p)
-        return out.reshape(t.shape + self.shape)
+        states = np.asarray(self._state(flat), dtype=float).reshape(-1, flat.size)
+        return self._fun(flat, states, self._p).reshape(t.shape + self.shape)
 
 
 # ---- the pieces of f: loads at zero body acceleration and the rest -------------------------
@@ -172,46 +290,98 @@ def aero_loads_function(model: FlightModel) -> ca.Function:
 
     ``L = (X_A, Z_A, M_A) / (F_ref, F_ref, M_ref)`` at ``(T t, D x)`` with body accelerations
     u̇ = ẇ = q̇ = 0 (θ̇ = q); ``p`` holds all of ``KINEMATIC_PARAMETERS`` in that order (rad).
+    Built once per model.
     """
-    t, x, p = _symbols()
-    sc = model.scales
-    x_si = sc.state_to_si(x)
-    wing = model.wing_motion(_named(p))
-    xdot = ca.vertcat(0, 0, 0, x_si[2])
-    loads = model.aero.loads(wing, sc.time * t, x_si, xdot) / _load_scale(model)
-    return ca.Function("aero_loads", [t, x, p], [loads], ["t", "x", "p"], ["L"])
+    def build():
+        t, x, p = _symbols()
+        sc = model.scales
+        x_si = sc.state_to_si(x)
+        wing = model.wing_motion(_named(p))
+        xdot = ca.vertcat(0, 0, 0, x_si[2])
+        loads = model.aero.loads(wing, sc.time * t, x_si, xdot) / _load_scale(model)
+        return ca.Function("aero_loads", [t, x, p], [loads], ["t", "x", "p"], ["L"], _OPTIONS)
+
+    return _cached(model, "loads", build).fun
+
+
+def _rhs(model: FlightModel) -> ca.Function:
+    """``f(t, x, p) -> xdot``, the right-hand side in the units of §5 (built once per model)."""
+    def build():
+        t, x, p, eq = _equations(model)
+        return ca.Function("f", [t, x, p], [eq["xdot"]], ["t", "x", "p"], ["xdot"], _OPTIONS)
+
+    return _cached(model, "f", build).fun
+
+
+def _probed_rhs(model: FlightModel) -> ca.Function:
+    """``F(t, x, p, L)``: f with the loads at zero body acceleration as the input L."""
+    def build():
+        t, x, p = _symbols()
+        lam = ca.SX.sym("L", 3)
+        probed = FlightModel(model.insect, _ProbedAero(model.aero, lam * _load_scale(model)),
+                             gravity=model.gravity)
+        F = probed.equations(t, x, _named(p))["xdot"]
+        return ca.Function("F", [t, x, p, lam], [F], ["t", "x", "p", "L"], ["xdot"], _OPTIONS)
+
+    return _cached(model, "F", build).fun
 
 
 def _rhs_functions(model: FlightModel):
     """``f(t, x, p)`` and ``F(t, x, p, L)`` (f with the loads at zero acceleration as input)."""
-    t, x, p = _symbols()
-    f = model.equations(t, x, _named(p))["xdot"]
-    lam = ca.SX.sym("L", 3)
-    probed = FlightModel(model.insect, _ProbedAero(model.aero, lam * _load_scale(model)),
-                         gravity=model.gravity)
-    F = probed.equations(t, x, _named(p))["xdot"]
-    return (ca.Function("f", [t, x, p], [f], ["t", "x", "p"], ["xdot"]),
-            ca.Function("F", [t, x, p, lam], [F], ["t", "x", "p", "L"], ["xdot"]))
+    return _rhs(model), _probed_rhs(model)
 
 
-def _state_jacobian(model: FlightModel, method: str, delta) -> ca.Function:
-    """``A(t, x, p)`` by AD or by the paper's central differences of the loads."""
-    f, F = _rhs_functions(model)
-    t, x, p = _symbols()
-    if method == "ad":
-        return ca.Function("A", [t, x, p], [ca.jacobian(f(t, x, p), x)], ["t", "x", "p"], ["A"])
-    loads = aero_loads_function(model)
-    lam = ca.SX.sym("L", 3)
-    F_x = ca.Function("F_x", [t, x, p, lam],
-                      [ca.jacobian(F(t, x, p, lam), x), ca.jacobian(F(t, x, p, lam), lam)])
-    columns = []
-    for j in range(3):
-        e = ca.DM.zeros(4)
-        e[j] = delta[j]
-        columns.append((loads(t, x + e, p) - loads(t, x - e, p)) / (2.0 * delta[j]))
-    D = ca.horzcat(*columns, ca.DM.zeros(3, 1))
-    A_exact, A_loads = F_x(t, x, p, loads(t, x, p))
-    return ca.Function("A", [t, x, p], [A_exact + A_loads @ D], ["t", "x", "p"], ["A"])
+def _central_jacobian(model: FlightModel) -> ca.Function:
+    """``A(t, x, p, Δ)`` of the central-difference route, Δ = (Δu, Δw, Δq) an input (cached)."""
+    def build():
+        t, x, p = _symbols()
+        delta = ca.SX.sym("delta", 3)
+        F = _probed_rhs(model)
+        loads = aero_loads_function(model)
+        lam = ca.SX.sym("L", 3)
+        F_x = ca.Function("F_x", [t, x, p, lam],
+                          [ca.jacobian(F(t, x, p, lam), x), ca.jacobian(F(t, x, p, lam), lam)])
+        columns = []
+        for j in range(3):
+            e = ca.SX.zeros(4)
+            e[j] = delta[j]
+            columns.append((loads(t, x + e, p) - loads(t, x - e, p)) / (2.0 * delta[j]))
+        D = ca.horzcat(*columns, ca.SX.zeros(3, 1))
+        A_exact, A_loads = F_x(t, x, p, loads(t, x, p))
+        return ca.Function("A_central", [t, x, p, delta], [A_exact + A_loads @ D],
+                           ["t", "x", "p", "delta"], ["A"])
+
+    return _cached(model, "A_central", build).fun
+
+
+def _state_jacobian(model: FlightModel, method: str, delta) -> _Mapped:
+    """``A(t, x, p)`` by AD or by the paper's central differences of the loads (cached)."""
+    key = ("A", method) if method == "ad" else ("A", method, tuple(float(d) for d in delta))
+
+    def build():
+        t, x, p = _symbols()
+        if method == "ad":
+            A = ca.jacobian(_rhs(model)(t, x, p), x)
+        else:  # the Jacobians are derived once; each step only fixes the input Δ
+            A = _central_jacobian(model)(t, x, p, ca.DM(delta))
+        return ca.Function("A", [t, x, p], [A], ["t", "x", "p"], ["A"])
+
+    return _cached(model, key, build)
+
+
+def _input_jacobian(model: FlightModel, cols) -> _Mapped:
+    """``B(t, x, p) = ∂f/∂p`` for the parameters ``cols`` (indices), by AD (cached)."""
+    cols = tuple(cols)
+
+    def build():
+        t, x, p = _symbols()
+        # in the selected parameters only, by reverse mode: one sweep per row of f (measured
+        # 15 % fewer instructions than the default choice of casadi.jacobian)
+        seeds = ca.DM.eye(4)
+        jac = ca.jtimes(_rhs(model)(t, x, p), ca.vertcat(*[p[i] for i in cols]), seeds, True).T
+        return ca.Function("B", [t, x, p], [jac], ["t", "x", "p"], ["B"])
+
+    return _cached(model, ("B", cols), build)
 
 
 def _delta(delta) -> np.ndarray:
@@ -241,7 +411,8 @@ def trim_parameters(trim) -> np.ndarray:
 
 def linearize(model: FlightModel, trim, *,
               inputs=("stroke_amplitude", "phi_bar", "alpha_d", "alpha_u"),
-              method: str = "ad", delta=0.01, name: str | None = None) -> LTPSystem:
+              method: str = "ad", delta=0.01, jit: bool = False,
+              name: str | None = None) -> LTPSystem:
     r"""Linear time-periodic model of small deviations from the hover orbit.
 
     Parameters
@@ -260,6 +431,11 @@ def linearize(model: FlightModel, trim, *,
         exact.
     delta : float or (3,) array_like
         Δu, Δw, Δq of ``"central"`` (units of §5: U, U, 1/T).
+    jit : bool
+        Compile A(t) and B(t) to C with the system compiler (CasADi JIT, ``gcc -O1``), once
+        per model and each on its first evaluation: seconds the first time (measured ~2 s for
+        A, several times that for B), then evaluations about 10x faster (4 µs instead of
+        38 µs per time for A): for many analyses of one model. Same operations, same order.
     name : str, optional
         System name; default ``"<insect>$ltp"``.
 
@@ -301,15 +477,18 @@ def linearize(model: FlightModel, trim, *,
     p0 = trim_parameters(trim)
     breaks = kink_times(model)
     state = trim.orbit.orbit
-    A = _AlongOrbit(_state_jacobian(model, method, _delta(delta)), state, p0, (4, 4), breaks)
+    delta = _delta(delta)
+    fun_A = _state_jacobian(model, method, delta)
+    if jit:
+        fun_A = _Lazy(model, (method, *(delta if method == "central" else ())), fun_A)
+    A = _AlongOrbit(fun_A, state, p0, (4, 4), breaks)
     B = None
     if names:
-        f, _ = _rhs_functions(model)
-        t, x, p = _symbols()
-        cols = [KINEMATIC_PARAMETERS.index(n) for n in names]
-        jac = ca.jacobian(f(t, x, p), p)[:, cols]
-        B = _AlongOrbit(ca.Function("B", [t, x, p], [jac], ["t", "x", "p"], ["B"]), state, p0,
-                        (4, len(names)), breaks)
+        cols = tuple(KINEMATIC_PARAMETERS.index(n) for n in names)
+        fun_B = _input_jacobian(model, cols)
+        if jit:
+            fun_B = _Lazy(model, ("B", *cols), fun_B)
+        B = _AlongOrbit(fun_B, state, p0, (4, len(names)), breaks)
     return ltp(A, B, period=1.0, states=list(STATES),
                inputs=[INPUT_NAMES[n] for n in names] or None, breakpoints=breaks,
                name=name or f"{model.insect.name}$ltp")

@@ -271,8 +271,9 @@ def stability_analysis(model, trim, *, sys=None, averaged=None) -> StabilityAnal
     Notes
     -----
     Floquet: ``Ψ = Φ(1, 0)``, ``ρ_j = ln ν_j`` (§10, :func:`periodic_flight.floquet`); the
-    cycle-mean model is ``pf.average(sys)``; doubling/halving times ``ln 2 / |Re λ|`` wingbeats,
-    times T in seconds.
+    cycle-mean model is the A matrix of ``pf.average(sys)``, ``Ā = ∫₀¹ A(t) dt`` (only Ā is
+    computed: the cycle mean of B(t) is not needed for the roots); doubling/halving times
+    ``ln 2 / |Re λ|`` wingbeats, times T in seconds.
 
     Examples
     --------
@@ -283,7 +284,7 @@ def stability_analysis(model, trim, *, sys=None, averaged=None) -> StabilityAnal
     >>> result.has_reference_structure()                         # doctest: +SKIP
     True
     """
-    from ..ltp import average, floquet
+    from ..ltp import floquet
     from ._averaged import averaged_model
     from ._linearize import linearize
 
@@ -297,5 +298,5 @@ def stability_analysis(model, trim, *, sys=None, averaged=None) -> StabilityAnal
         insect=model.insect.name, aero=type(model.aero).__name__,
         wingbeat_period=model.scales.time, exponents=fd.exponents, multipliers=fd.multipliers,
         averaged_eigenvalues=np.linalg.eigvals(np.asarray(averaged.A)),
-        cycle_mean_eigenvalues=np.linalg.eigvals(np.asarray(average(sys).A)),
+        cycle_mean_eigenvalues=np.linalg.eigvals(sys.A.mean(breakpoints=sys.breakpoints)),
         imbalance=imbalance, floquet=fd)

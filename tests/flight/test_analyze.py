@@ -1,0 +1,86 @@
+"""The complete analysis (`analyze`) and its outputs, on the session's dronefly hover."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from periodic_flight.flight import analyze, paper_results
+from periodic_flight.ltp import monodromy
+
+
+@pytest.fixture(scope="module")
+def analysis(dronefly_model, dronefly_hover):
+    return analyze(dronefly_model, hover=dronefly_hover, disturbances=("c",), bode=True)
+
+
+def test_summary_schema_and_consistency(analysis, dronefly_hover):
+    s = analysis.summary()
+    for key in ("insect", "aero", "trim", "orbit", "floquet", "averaged", "cycle_mean",
+                "disturbances", "timing_s"):
+        assert key in s
+    assert s["insect"] == "dronefly" and s["aero"] == "quasi-steady"
+    assert s["nearest_hover"] is None
+    assert set(s["trim"]) >= {"alpha_d_deg", "alpha_u_deg", "phi_bar_deg", "residual"}
+    assert s["trim"]["residual"] <= 1e-10
+    assert math.isclose(s["trim"]["alpha_d_deg"], math.degrees(dronefly_hover.params["alpha_d"]))
+    # multipliers are e^ρ of the exponents (period 1)
+    rho = np.array([complex(r["re"], r["im"]) for r in s["floquet"]["exponents"]])
+    nu = np.array([complex(r["re"], r["im"]) for r in s["floquet"]["multipliers"]])
+    np.testing.assert_allclose(np.exp(rho), nu, rtol=1e-12)
+    # ... and the eigenvalues of a monodromy matrix integrated here independently
+    M = monodromy(analysis.sys, tol=1e-11)
+    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(M)), np.sort_complex(nu),
+                               atol=1e-8)
+    # the averaged model's eigenvalues are those of its matrix
+    lam = np.array([complex(r["re"], r["im"]) for r in s["averaged"]["eigenvalues"]])
+    np.testing.assert_allclose(np.sort_complex(lam),
+                               np.sort_complex(np.linalg.eigvals(analysis.averaged.A)),
+                               atol=1e-12)
+    # peak-to-peak of the orbit against a dense resampling of the dense output
+    x = dronefly_hover.state(np.linspace(0.0, 1.0, 4001))
+    ptp = s["orbit"]["peak_to_peak"]
+    np.testing.assert_allclose([ptp["u"], ptp["w"], ptp["q"], math.radians(ptp["theta_deg"])],
+                               np.ptp(x, axis=1), rtol=2e-3)
+    assert s["mode_structure"]["floquet"] == ["oscillatory", "fast subsidence",
+                                              "slow subsidence"]
+    json.dumps(s)  # JSON-ready
+
+
+def test_bode_summary(analysis):
+    b = analysis.summary()["bode"]
+    assert b["input"] == "dphi_bar" and b["outputs"] == ["u", "q"]
+    for g in b["gap_db"].values():
+        assert np.isfinite(g["max_abs_db"]) and g["at_omega"] <= np.pi
+    # the dronefly's body hardly oscillates within a wingbeat (0.4° of pitch): its sidebands
+    # stay far below the fundamental, and the averaged model is close to it at low frequency
+    assert all(g["max_sideband_over_peak_fundamental_db"] < -20 for g in b["gap_db"].values())
+
+
+def test_write_outputs(analysis, tmp_path):
+    paths = analysis.write(tmp_path, figures=True)
+    for stem in ("orbit", "stability", "floquet_modes", "bode", "disturbance_c"):
+        assert paths[stem].exists() and paths[stem].stat().st_size > 10_000
+    s = json.loads(paths["summary.json"].read_text())
+    assert s["trim"] == analysis.summary()["trim"]
+    assert "figures" in s["timing_s"]
+    with np.load(paths["orbit.npz"]) as d:
+        assert d["states"].shape[0] == 4 and d["t"].size == d["states"].shape[1]
+        np.testing.assert_allclose(d["monodromy"], analysis.stability.floquet.monodromy)
+    report = paths["report.md"].read_text()
+    assert "31.8°" in report  # the paper's α_d beside ours
+    assert "cycle mean of A(t)" in report and "averaged (§11)" in report
+    assert "standard trim" in report
+
+
+def test_paper_results():
+    p = paper_results("dronefly")
+    assert p["trim"]["alpha_d_deg"] == 31.8
+    assert p["floquet"][0] == complex(0.0476, 0.0961)
+    assert paper_results("no-such-insect") == {}
+
+
+def test_unknown_aero_model():
+    with pytest.raises(ValueError, match="aero="):
+        analyze("dronefly", aero="vortex-lattice")

@@ -1,0 +1,259 @@
+"""The flight side of a numeric aerodynamic model, tested with a cheap numeric stand-in.
+
+``_NumericOnly`` hides a :class:`QuasiSteady` behind ``loads_numeric`` (``symbolic = False``),
+so every result can be checked against the same physics solved directly (symbolic trim, AD
+linearisation, AD averaged model).
+
+Stand-ins:
+
+* trim: Wang, Birch & Dickinson (2004) coefficients with the acceleration form of the added
+  mass (the 2D fit alone carries only ~98.9 % of the dronefly's weight; the acceleration
+  form's spurious mean lift makes it trim), against the default base (Dickinson 1999,
+  impulse added mass): a different model in lift slope and in the body-acceleration terms;
+* derivatives: Dickinson coefficients without added mass (no rate derivatives, which the ±Δ
+  runs neglect, §9) and a large speed floor and smoothing (0.5 m/s, 0.3 rad), so that the
+  loads are smooth on the Δ scale and the central differences are in their O(Δ²) range
+  (measured: Floquet error 6.8e-6, 1.8e-6, 4.9e-7 at Δ = 0.02, 0.01, 0.005).
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+import periodic_flight as pf
+from periodic_flight.aero import WANG_2004, AeroModel, QuasiSteady
+from periodic_flight.flight import (
+    FlightModel,
+    TrimError,
+    TrimResult,
+    averaged_model,
+    linearize,
+    load_insect,
+    trim,
+)
+from periodic_flight.flight._defect_trim import (
+    NumericTrimResult,
+    numeric_trim_residual,
+    trim_numeric,
+)
+from periodic_flight.flight._numeric_aero import (
+    CorrectedAero,
+    linearize_numeric,
+    orbit_samples,
+    tabulated_model,
+    uniform_phase,
+)
+from periodic_flight.flight._numeric_analyze import analyze_numeric
+from periodic_flight.flight._numeric_averaged import averaged_model_numeric
+
+
+class _NumericOnly(AeroModel):
+    """A numeric-only model: ``loads_numeric`` of a QuasiSteady, no symbolic path."""
+
+    symbolic = False
+
+    def __init__(self, qs):
+        self.qs = qs
+        self.calls = 0
+
+    def loads(self, wing, t, x, xdot=None):
+        raise NotImplementedError("numeric only")
+
+    def loads_numeric(self, wing, t, x, xdot=None):
+        self.calls += 1
+        return self.qs.loads_numeric(wing, t, x, xdot)
+
+
+class _Serial:
+    """An executor that runs each submitted call at once (checks the submit path)."""
+
+    def __init__(self):
+        self.submitted = 0
+
+    def submit(self, fn, *args):
+        from concurrent.futures import Future
+
+        self.submitted += 1
+        future = Future()
+        future.set_result(fn(*args))
+        return future
+
+
+TRIM_STANDIN = QuasiSteady(coefficients=WANG_2004, added_mass="acceleration")
+SMOOTH_STANDIN = QuasiSteady(added_mass="none", smoothing=0.3, speed_floor=0.5)
+
+
+@pytest.fixture(scope="module")
+def insect():
+    return load_insect("dronefly")
+
+
+@pytest.fixture(scope="module")
+def reference_trim(insect):
+    """The stand-in's physics trimmed directly (symbolic), about 3 s."""
+    return trim(FlightModel(insect, TRIM_STANDIN))
+
+
+@pytest.fixture(scope="module")
+def numeric_hover(insect):
+    """Defect-correction trim of the numeric stand-in, tol 1e-4 (4 iterations, about 20 s)."""
+    return trim_numeric(FlightModel(insect, _NumericOnly(TRIM_STANDIN)), tol=1e-4)
+
+
+@pytest.fixture(scope="module")
+def smooth(insect):
+    """(symbolic model, its trim, the numeric wrapper model) of the smooth stand-in."""
+    model = FlightModel(insect, SMOOTH_STANDIN)
+    return model, trim(model), FlightModel(insect, _NumericOnly(SMOOTH_STANDIN))
+
+
+# ---- the corrected model ------------------------------------------------------------------
+def test_corrected_aero_adds_the_table_at_the_samples(insect, reference_trim):
+    model = FlightModel(insect, QuasiSteady())
+    phase = uniform_phase(64)
+    t, x, xdot = orbit_samples(model, reference_trim, phase)
+    wing = model.wing_motion(dict(reference_trim.params))
+    rng = np.random.default_rng(3)
+    table = rng.normal(size=(64, 3)) * 1e-4
+    corrected = CorrectedAero.from_samples(QuasiSteady(), phase, table, wing.period)
+    got = corrected.loads_numeric(wing, t, x, xdot)
+    want = QuasiSteady().loads_numeric(wing, t, x, xdot) + table
+    assert got == pytest.approx(want, rel=1e-12, abs=1e-15)
+
+
+# ---- trim by defect correction ------------------------------------------------------------
+def test_residual_vanishes_on_a_true_hover(insect, reference_trim):
+    # the residual measure itself: zero (to trim accuracy) on the model's own hover
+    r = numeric_trim_residual(FlightModel(insect, TRIM_STANDIN), reference_trim)
+    assert r["residual"] < 1e-8
+
+
+def test_defect_correction_converges_to_the_direct_trim(numeric_hover, reference_trim):
+    h = numeric_hover
+    assert isinstance(h, NumericTrimResult) and isinstance(h, TrimResult)
+    assert h.residual < 1e-4 and h.residual == h.residual_history[-1]
+    assert h.iterations == h.residual_history.size <= 6
+    assert np.all(np.diff(h.residual_history) < 0)  # contracts at every step
+    # residual 1e-4 in the units of §5 is about 0.1° in the angles for the dronefly
+    for name in h.free:
+        assert np.degrees(h.params[name] - reference_trim.params[name]) == pytest.approx(
+            0.0, abs=0.2), name
+    # the numeric loads' mean vertical force is the direct trim's (0.99969 of the weight: the
+    # rest is the body's oscillation on the orbit)
+    ref = -reference_trim.mean_aero[1] / reference_trim.weight_nd
+    assert -h.mean_aero[1] / h.weight_nd == pytest.approx(ref, abs=3e-3)
+    assert len(h.plot().axes) == 9  # the trim's 8 panels and the residual history
+
+
+@pytest.mark.slow
+def test_defect_correction_to_tight_tolerance(insect, reference_trim):
+    h = trim_numeric(FlightModel(insect, _NumericOnly(TRIM_STANDIN)), tol=1e-7)
+    for name in h.free:
+        assert np.degrees(h.params[name] - reference_trim.params[name]) == pytest.approx(
+            0.0, abs=1e-3), name
+    assert h.x0 == pytest.approx(reference_trim.x0, abs=1e-5)
+
+
+def test_no_convergence_raises_with_history(insect):
+    aero = _NumericOnly(TRIM_STANDIN)
+    with pytest.raises(TrimError, match="did not reach tol") as info:
+        trim_numeric(FlightModel(insect, aero), tol=1e-9, max_iter=1)
+    assert info.value.residuals.size == 1 and info.value.residual > 1e-4
+    assert aero.calls == 1  # one numeric evaluation per iteration
+
+
+def test_base_must_be_symbolic(insect):
+    with pytest.raises(ValueError, match="symbolic"):
+        trim_numeric(FlightModel(insect, _NumericOnly(TRIM_STANDIN)),
+                     base=_NumericOnly(TRIM_STANDIN))
+
+
+# ---- derivatives by ±Δ runs ---------------------------------------------------------------
+def test_trim_orbit_is_an_orbit_of_the_tabulated_model(insect, smooth):
+    _, tr, numeric = smooth
+    tab = tabulated_model(numeric, tr, delta=0.01)
+    r = numeric_trim_residual(FlightModel(insect, tab), tr)
+    assert r["residual"] < 1e-6  # interpolation of the loads between the 256 samples
+
+
+def test_tabulated_floquet_exponents_converge_at_second_order(insect, smooth):
+    model, tr, numeric = smooth
+    rho_ad = pf.floquet(linearize(model, tr, inputs=())).exponents
+    errors = []
+    for delta in (0.01, 0.005):
+        tab = tabulated_model(numeric, tr, delta=delta)
+        rho = pf.floquet(linearize(FlightModel(insect, tab), tr, inputs=())).exponents
+        errors.append(np.abs(rho - rho_ad).max())
+    assert errors[0] < 5e-6
+    assert 3.0 < errors[0] / errors[1] < 5.0  # O(Δ²)
+
+
+def test_tabulate_method_and_executor_are_used(insect, smooth):
+    _, tr, numeric = smooth
+    ex = _Serial()
+    direct = tabulated_model(numeric, tr, samples=32, executor=ex)
+    assert ex.submitted == 7
+
+    class WithTabulate(_NumericOnly):
+        def tabulate(self, wing, phase, orbit, delta, executor=None):
+            self.seen = (phase.size, orbit.shape, tuple(delta))
+            return direct
+
+    aero = WithTabulate(SMOOTH_STANDIN)
+    assert tabulated_model(FlightModel(insect, aero), tr, samples=32) is direct
+    U, T = numeric.scales.velocity, numeric.scales.time
+    assert aero.seen[:2] == (32, (32, 4))
+    assert aero.seen[2] == pytest.approx((0.01 * U, 0.01 * U, 0.01 / T))
+
+
+def test_control_matrix_by_parameter_runs(insect, smooth):
+    model, tr, numeric = smooth
+    sys_ad = linearize(model, tr)
+    at_samples = np.arange(0, 256, 5) / 256  # the runs' samples
+    between = np.linspace(0.0, 1.0, 40, endpoint=False) + 0.0071
+    scale = np.abs(sys_ad.B(between)).max()
+    errors = []
+    for step in (0.02, 0.01):
+        sys = linearize_numeric(numeric, tr, parameter_step=step)
+        assert sys.input_labels == sys_ad.input_labels
+        errors.append(np.abs(sys.B(at_samples) - sys_ad.B(at_samples)).max())
+    assert errors[1] < 2e-4 * scale
+    assert 3.0 < errors[0] / errors[1] < 5.0  # O(δ²) at the samples
+    # between samples: the periodic spline of B (measured 2.2e-4, rel 4e-4)
+    assert np.abs(sys.B(between) - sys_ad.B(between)).max() < 1e-3 * scale
+
+
+# ---- the averaged model (§11) -------------------------------------------------------------
+def test_averaged_model_matches_ad(smooth):
+    model, tr, numeric = smooth
+    ref = averaged_model(model, tr)
+    errors = []
+    for delta in (0.01, 0.005):
+        avg = averaged_model_numeric(numeric, tr, delta=delta, parameter_step=delta)
+        errors.append(np.abs(np.sort_complex(np.linalg.eigvals(avg.A))
+                             - np.sort_complex(np.linalg.eigvals(ref.A))).max())
+    d, r = avg.derivatives, ref.derivatives
+    assert d.mean_loads == pytest.approx(r.mean_loads, abs=1e-6 * r.weight)
+    assert d.pitch_inertia == pytest.approx(r.pitch_inertia, rel=1e-12)
+    assert d.imbalance == pytest.approx(r.imbalance, abs=1e-6 * r.weight)
+    assert avg.B == pytest.approx(ref.B, abs=1e-4 * np.abs(ref.B).max())
+    assert errors[1] < 1e-5
+    assert 3.0 < errors[0] / errors[1] < 5.0  # O(Δ²)
+
+
+# ---- the analysis -------------------------------------------------------------------------
+def test_analyze_numeric_summary(insect, numeric_hover, reference_trim):
+    aero = _NumericOnly(TRIM_STANDIN)
+    an = analyze_numeric(insect, aero, hover=numeric_hover, bode=False)
+    s = json.loads(json.dumps(an.summary()))
+    assert s["aero"] == "_NumericOnly" and s["trim"]["solver"] == "defect-correction"
+    assert {"trim", "floquet", "averaged", "cycle_mean", "mode_structure",
+            "disturbances"} <= set(s)
+    # Floquet exponents against the AD linearisation of the same physics at its own trim:
+    # they differ by the trim tolerance (1e-4) and the neglected body-acceleration (added
+    # mass) terms of the ±Δ model (~1e-4, measured)
+    rho = pf.floquet(linearize(FlightModel(insect, TRIM_STANDIN), reference_trim)).exponents
+    assert np.sort_complex(an.stability.exponents) == pytest.approx(np.sort_complex(rho),
+                                                                    abs=2e-3)
+    assert an.stability.has_reference_structure()

@@ -49,14 +49,17 @@ def oscillator_multipliers():
 @pytest.mark.parametrize("method", ["single", "multiple"])
 @pytest.mark.parametrize("integrator", ["cvodes", "rk"])
 def test_forced_linear_oscillator_closed_form(method, integrator):
+    # a tight Newton Jacobian for CVODES (its default jacobian_tol 1e-8 costs a second step)
+    options = {"jacobian_tol": 1e-12} if integrator == "cvodes" else None
     orbit = find_periodic_orbit(oscillator, [0.0, 0.0], 2 * np.pi / OM, method=method,
-                                integrator=integrator, names=["x", "v"])
+                                integrator=integrator, names=["x", "v"],
+                                integrator_options=options)
     np.testing.assert_allclose(orbit.x0, oscillator_exact(0.0), atol=1e-10)
     np.testing.assert_allclose(orbit.states, oscillator_exact(orbit.timepts), atol=1e-9)
     nu = oscillator_multipliers()
     np.testing.assert_allclose(match(nu, orbit.multipliers), nu, rtol=1e-9)
     assert orbit.residual <= 1e-10 and orbit.solver == "newton" and orbit.method == method
-    # linear: Newton converges in one step from any guess
+    # linear: Newton with the exact Jacobian converges in one step from any guess
     assert orbit.iterations == 1
     assert abs(log_abs_det(orbit) - (-2 * ZETA * WN * 2 * np.pi / OM)) < 1e-9
 

@@ -63,4 +63,5 @@ def test_cvodes_method_follows_stiffness_unless_given():
     assert forced._integ.options["linear_multistep_method"] == "adams"
     exact = 100 / (100 ** 2 + 1)  # x = (100 cos t + sin t) / (100² + 1)
     for problem in (stiff, forced):
-        assert abs(problem.solve().x0[0] - exact) < 1e-11
+        # ‖G‖∞ ≤ tol = 1e-10 with |∂G/∂x0| = |Ψ - 1| ≈ 1 bounds the error of x0 by tol
+        assert abs(problem.solve().x0[0] - exact) < 1e-10

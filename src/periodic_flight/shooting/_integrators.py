@@ -1,4 +1,4 @@
-r"""Integrators of one shooting segment, with exact sensitivities from CasADi.
+r"""Integrators of one shooting segment, and its variational equations for the Jacobians.
 
 A segment starts at :math:`t_k` with length :math:`h`. Time is normalised,
 :math:`t = t_k + h\tau`, :math:`\tau \in [0, 1]`, so that one CasADi function serves every
@@ -13,22 +13,45 @@ returning :math:`x(1)` and the quadratures :math:`q(1) = \int_{t_k}^{t_k+h} g\,d
 cycle-mean conditions. Two integrators:
 
 ``"cvodes"``
-    SUNDIALS CVODES (BDF, variable order and step) through :func:`casadi.integrator`, with
-    forward sensitivities for the Jacobians. Copes with stiffness and with kinks of f (stroke
-    reversal), at the price of C-level adaptivity per call.
+    SUNDIALS CVODES (BDF or Adams, variable order and step) through
+    :func:`casadi.integrator`. Copes with stiffness and with kinks of f (stroke reversal), at
+    the price of C-level adaptivity per call. The derivatives of a segment with respect to
+    its start state and the first :math:`m` parameters (the free ones),
+    :math:`w = (x_k, p_{1..m})`, come from the *variational equations* integrated with the
+    state in one CVODES call (:meth:`SegmentIntegrator.variational`):
+
+    .. math::
+
+        \frac{dS}{d\tau} = h\,\bigl(f_x S + f_p E\bigr), \qquad
+        \frac{dR}{d\tau} = h\,\bigl(g_x S + g_p E\bigr), \qquad
+        S(0) = [\,I_n\ 0\,],\ R(0) = 0,
+
+    with :math:`S = \partial x/\partial w` (n × (n+m)), :math:`R = \partial q/\partial w`,
+    :math:`E = \partial p/\partial w = [\,0\ \ (I_m; 0)\,]` and :math:`f_x, f_p, g_x, g_p`
+    CasADi derivatives (SX) along the trajectory. All of (x, S) is under CVODES's error
+    control, at its own tolerance ``jacobian_tol`` (default :math:`\mathrm{clip}(100\,tol,
+    10^{-12}, 10^{-6})`, 1e-8 for tol = 1e-10): a Newton Jacobian only sets the convergence
+    rate (contraction about :math:`\|J^{-1}\delta J\|`), the residual G keeps its own
+    tolerance tol/100. Measured for the 4-state, 3-parameter dronefly hover (Adams, one
+    period): G 0.03 s, this J 0.09–0.15 s, CasADi's derivative of the CVODES call (its
+    forward sensitivities) 0.7–3 s. With Adams (non-stiff) the corrector is a fixed-point
+    iteration, so no Jacobian of the augmented system is formed. The monodromy factors use
+    the same equations with :math:`m = 0`, at the tight tolerance tol/1000.
 ``"rk"``
     An explicit fixed-step Runge–Kutta method of order 10: the Aitken–Neville extrapolation
     of the explicit midpoint rule with step numbers 2, 4, 6, 8, 10 (the extrapolation
     methods are explicit Runge–Kutta methods, [1]_ §II.9), written out as one CasADi SX
     expression, so that the residual, its Jacobian and the sensitivities are plain compiled
-    arithmetic. The difference between the two highest extrapolants is an error estimate of
-    the order-8 value, summed over the steps; it is checked against the tolerance after every
-    solve. Fast for smooth, non-stiff problems.
+    arithmetic (exact derivatives of the discrete map). The difference between the two
+    highest extrapolants is an error estimate of the order-8 value, summed over the steps;
+    it is checked against the tolerance after every solve. Fast for smooth, non-stiff
+    problems.
 
 References
 ----------
 .. [1] E. Hairer, S. P. Nørsett, G. Wanner, *Solving Ordinary Differential Equations I*,
-   2nd ed., Springer (1993), §II.9 (extrapolation methods).
+   2nd ed., Springer (1993), §II.9 (extrapolation methods); Ch. I (the variational
+   equations).
 """
 
 from __future__ import annotations
@@ -81,8 +104,10 @@ class SegmentIntegrator:
         Tolerance of the shooting equations; the integrator is run tighter.
     options : dict, optional
         ``"cvodes"``: any CVODES option of :func:`casadi.integrator` (``abstol``, ``reltol``,
-        ``max_num_steps``, ``linear_multistep_method``...). ``"rk"``: ``steps``, the macro
-        steps per period (default 32).
+        ``max_num_steps``, ``linear_multistep_method``...), and ``jacobian_tol``, the
+        tolerance of the variational equations of the Newton Jacobian (default
+        clip(100 tol, 1e-12, 1e-6)). ``"rk"``: ``steps``, the macro steps per period
+        (default 32).
     """
 
     def __init__(self, dynamics: ca.Function, kind: str, tol: float, options=None, *,
@@ -96,10 +121,19 @@ class SegmentIntegrator:
         self._cache: dict = {}
         if kind == "cvodes":
             itol = float(np.clip(tol * 1e-2, 1e-14, 1e-8))
+            jtol = options.pop("jacobian_tol", float(np.clip(tol * 1e2, 1e-12, 1e-6)))
+            if not isinstance(jtol, (int, float)) or not 0 < jtol < 1:
+                raise ValueError(
+                    f"integrator_options['jacobian_tol']: expected a tolerance in (0, 1), got "
+                    f"{jtol!r}; about 100 tol is enough for Newton (it sets the rate only)")
+            self.jacobian_tol = float(jtol)
             self.options = {"abstol": itol, "reltol": itol, "max_num_steps": 50000,
                             "quad_err_con": True,
                             "linear_multistep_method": "bdf" if stiff else "adams",
                             "disable_internal_warnings": True, **options}
+            # the factors of the multipliers: ten times tighter than G, once per solve
+            self.factor_tol = max(1e-15, 0.1 * min(float(self.options["abstol"]),
+                                                   float(self.options["reltol"])))
             self.steps = None
         else:
             steps = options.pop("steps", _RK_STEPS)
@@ -114,6 +148,7 @@ class SegmentIntegrator:
                 )
             self.options = {}
             self.steps = int(steps)
+            self.jacobian_tol = None
 
     # ---- symbols of one normalised segment -----------------------------------------------
     def _symbols(self):
@@ -125,34 +160,80 @@ class SegmentIntegrator:
         ode, quad = self.dynamics(tk + h * tau, x, p)
         return tau, x, p, tk, h, h * ode, h * quad
 
-    def segment(self, fraction: float = 1.0, *, sensitivities: bool = False) -> ca.Function:
+    def segment(self, fraction: float = 1.0) -> ca.Function:
         """``(x0, p, t0, h) -> (xf, qf, err)`` over a segment of about ``fraction`` periods.
 
         ``fraction`` only matters for ``"rk"`` (it fixes the number of macro steps); the
-        functions are cached by step count. ``sensitivities=True`` (for the factors of the
-        multipliers) puts CVODES's forward sensitivities under error control; the Newton
-        Jacobian does without, which halves its cost and changes only the convergence rate.
+        functions are cached by step count. Derivatives of the ``"cvodes"`` segment through
+        CasADi (``_G_sym`` for ipopt) use CVODES's forward sensitivities without error
+        control; the Newton Jacobian and the factors use :meth:`variational` instead.
         """
         steps = 0 if self.steps is None else max(1, math.ceil(self.steps * fraction - 1e-9))
-        key = ("segment", steps, sensitivities and steps == 0)
+        key = ("segment", steps)
         if key not in self._cache:
-            self._cache[key] = (self._cvodes_segment(sensitivities) if steps == 0
-                                else self._rk_segment(steps))
+            self._cache[key] = self._cvodes_segment() if steps == 0 else self._rk_segment(steps)
         return self._cache[key]
 
-    def _cvodes_segment(self, sensitivities):
+    def _cvodes_segment(self):
         tau, x, p, tk, h, ode, quad = self._symbols()
         dae = {"x": x, "p": ca.vertcat(p, tk, h), "t": tau, "ode": ode, "quad": quad}
-        opts = {"fsens_err_con": bool(sensitivities), **self.options}
-        if sensitivities:  # the factors of the multipliers: ten times tighter, once per solve
-            opts["abstol"] = max(1e-15, 0.1 * opts["abstol"])
-            opts["reltol"] = max(1e-15, 0.1 * opts["reltol"])
+        opts = {"fsens_err_con": False, **self.options}
         F = ca.integrator("cvodes_segment", "cvodes", dae, 0.0, 1.0, opts)
         x0, pp, t0, hh = (ca.MX.sym(s, n) for s, n in
                           (("x0", self.nx), ("p", self.np), ("t0", 1), ("h", 1)))
         out = F(x0=x0, p=ca.vertcat(pp, t0, hh))
         return ca.Function("segment", [x0, pp, t0, hh], [out["xf"], out["qf"], ca.DM(0)],
                            ["x0", "p", "t0", "h"], ["xf", "qf", "err"])
+
+    def variational(self, n_sens: int, *, tol: float | None = None,
+                    quadratures: bool = True) -> ca.Function:
+        """``(x0, p, t0, h) -> (xf, qf, xf_x0, xf_p, qf_x0, qf_p)`` by one CVODES call.
+
+        The segment and its derivatives with respect to the start state and the first
+        ``n_sens`` parameters (the variational equations of the module docstring). ``tol``
+        (default ``jacobian_tol``) is CVODES's absolute and relative tolerance on all of
+        them; ``quadratures=False`` leaves out q and its derivatives (the factors of the
+        multipliers), then ``qf``, ``qf_x0``, ``qf_p`` have no rows. ``"cvodes"`` only.
+        """
+        if self.kind != "cvodes":
+            raise ValueError("variational: only the 'cvodes' integrator integrates the "
+                             "variational equations; 'rk' differentiates its own steps")
+        tol = self.jacobian_tol if tol is None else float(tol)
+        key = ("variational", int(n_sens), tol, bool(quadratures))
+        if key not in self._cache:
+            self._cache[key] = self._cvodes_variational(int(n_sens), tol, bool(quadratures))
+        return self._cache[key]
+
+    def _cvodes_variational(self, m, tol, quadratures):
+        tau, x, p, tk, h, ode, quad = self._symbols()
+        nx, nq = self.nx, (self.nq if quadratures else 0)
+        quad = quad if quadratures else ca.SX(0, 1)
+        w = nx + m
+        S = ca.SX.sym("S", nx, w)
+        # E = dp/dw: the first m parameters are the last m unknowns of w = (x_k, p_1..m)
+        E = ca.horzcat(ca.SX(self.np, nx), ca.vertcat(ca.SX.eye(m), ca.SX(self.np - m, m)))
+        dS = ca.jtimes(ode, x, S) + ca.jacobian(ode, p) @ E if m else ca.jtimes(ode, x, S)
+        dR = (ca.jtimes(quad, x, S) + ca.jacobian(quad, p) @ E) if nq else ca.SX(0, w)
+        dae = {"x": ca.vertcat(x, ca.vec(S)), "p": ca.vertcat(p, tk, h), "t": tau,
+               "ode": ca.vertcat(ode, ca.vec(dS)), "quad": ca.vertcat(quad, ca.vec(dR))}
+        opts = {**self.options, "abstol": tol, "reltol": tol}
+        if opts["linear_multistep_method"] == "adams":
+            # non-stiff: fixed-point corrector iterations, no Jacobian of the n(n+m+1)
+            # augmented system to form and factor (about half the cost of CasADi's default
+            # Newton corrector here)
+            opts.setdefault("nonlinear_solver_iteration", "functional")
+        F = ca.integrator("cvodes_variational", "cvodes", dae, 0.0, 1.0, opts)
+        x0, pp, t0, hh = (ca.MX.sym(s, n) for s, n in
+                          (("x0", nx), ("p", self.np), ("t0", 1), ("h", 1)))
+        S0 = ca.DM.eye(nx) if not m else ca.horzcat(ca.DM.eye(nx), ca.DM(nx, m))
+        out = F(x0=ca.vertcat(x0, ca.vec(S0)), p=ca.vertcat(pp, t0, hh))
+        y, r = out["xf"], out["qf"]
+        Sf = ca.reshape(y[nx:], nx, w)
+        Rf = ca.reshape(r[nq:], nq, w)
+        return ca.Function(
+            "variational", [x0, pp, t0, hh],
+            [y[:nx], r[:nq], Sf[:, :nx], Sf[:, nx:], Rf[:, :nx], Rf[:, nx:]],
+            ["x0", "p", "t0", "h"], ["xf", "qf", "xf_x0", "xf_p", "qf_x0", "qf_p"])
 
     def _rk_segment(self, steps):
         tau, x, p, tk, h, ode, quad = self._symbols()

@@ -2,8 +2,9 @@ r"""The two root finders of the shooting equations G(z) = 0.
 
 Newton (fast path)
     :math:`J(z_i)\,\Delta z = -G(z_i)`, :math:`z_{i+1} = z_i + \alpha\Delta z` with
-    backtracking on the merit :math:`\tfrac12\|G\|_2^2` (Armijo), G and J from one CasADi
-    call (the integrator with its forward sensitivities). Written here rather than through
+    backtracking on the merit :math:`\tfrac12\|G\|_2^2` (Armijo); with ``"cvodes"`` the
+    trial points are tested on G alone and J (the variational equations) is integrated only
+    at the accepted point. Written here rather than through
     :func:`casadi.rootfinder` so that the residual history, the singular-Jacobian test and
     the integrator failures reach :class:`ShootingError`.
 ipopt (robust path)
@@ -51,10 +52,10 @@ def evaluate(fun: ca.Function, z, c):
     return out
 
 
-def singular(J: np.ndarray) -> bool:
-    """σ_min(J) below 1e-8 max(1, σ_max(J)): the solution is not (numerically) isolated."""
+def singular(J: np.ndarray, threshold: float = _SINGULAR) -> bool:
+    """σ_min(J) below 1e-8 (``threshold``) max(1, σ_max(J)): the solution is not isolated."""
     s = np.linalg.svd(J, compute_uv=False)
-    return bool(s[-1] < _SINGULAR * max(1.0, s[0]))
+    return bool(s[-1] < threshold * max(1.0, s[0]))
 
 
 #: Default trust radius of a Newton step, relative to max(1, ‖z‖∞) (see :func:`newton`).
@@ -65,11 +66,26 @@ STALL = 6
 
 
 def newton(newton_fun, residual_fun, z0, c, tol, *, max_iter=40, max_step=MAX_STEP,
-           stall=STALL) -> RootResult:
+           stall=STALL, jacobian_fun=None, reuse_below=0.0) -> RootResult:
     """Damped Newton iteration with a bounded step; never raises, reports in ``reason``.
 
     Parameters
     ----------
+    newton_fun, residual_fun : casadi.Function
+        ``(z, c) -> (G, J)`` and ``(z, c) -> (G, ...)``.
+    jacobian_fun : casadi.Function, optional
+        ``(z, c) -> J`` alone. Given, every trial point is tested on G alone and J is
+        computed only at the accepted one (a rejected full step then costs no Jacobian);
+        without it the full step is evaluated by ``newton_fun`` (G and J together, best
+        when J is cheap, as for ``"rk"``).
+    reuse_below : float, default 0
+        With ``jacobian_fun``: keep the last J (a chord step) when the accepted step is
+        below ``reuse_below * max(1, ‖z‖∞)`` and ‖G‖∞ fell at least tenfold (or meets
+        ``tol``), or whatever ‖G‖∞ did when the step is below ``reuse_below²`` (J changes
+        less than its own error). J then errs by about ‖J'‖·‖Δz‖, so the next step still
+        contracts the error by that relative amount (1e-4 for ``reuse_below = 1e-4``); the
+        tenfold test recomputes J whenever that is not so. The last corrections, at the
+        level of the integration noise of G, need no new J.
     max_step : float, default 1.0
         Trust radius: a Newton step Δz is scaled down so that ‖Δz‖∞ ≤ max_step·max(1, ‖z‖∞)
         before the line search (``inf`` for none). Near a fold, where J is nearly singular and
@@ -113,9 +129,10 @@ def newton(newton_fun, residual_fun, z0, c, tol, *, max_iter=40, max_step=MAX_ST
             dz = dz * (radius / size)
         merit = 0.5 * float(G @ G)
         alpha, accepted = 1.0, None
+        full = newton_fun if jacobian_fun is None else residual_fun
         while alpha >= 1e-6:
             zt = z + alpha * dz
-            trial = evaluate(newton_fun if alpha == 1.0 else residual_fun, zt, c)
+            trial = evaluate(full if alpha == 1.0 else residual_fun, zt, c)
             if trial is not None:
                 Gt = trial[0].ravel()
                 if 0.5 * float(Gt @ Gt) <= (1 - 1e-4 * alpha) * merit or \
@@ -130,13 +147,23 @@ def newton(newton_fun, residual_fun, z0, c, tol, *, max_iter=40, max_step=MAX_ST
             res.reason = ("the line search failed (no step along the Newton direction reduces "
                           "the residual; the integrator may fail along it)")
             return res
-        z, trial = accepted
-        if alpha != 1.0:
-            trial = evaluate(newton_fun, z, c)
-            if trial is None:
-                res.reason = "integrator failed at an accepted Newton step"
-                return res
-        G, J = trial[0].ravel(), trial[1]
+        z_prev, (z, trial) = z, accepted
+        G = trial[0].ravel()
+        if jacobian_fun is None:
+            if alpha != 1.0:
+                trial = evaluate(newton_fun, z, c)
+            G, J = (G, None) if trial is None else (trial[0].ravel(), trial[1])
+        else:
+            step = float(np.max(np.abs(z - z_prev))) / max(1.0, float(np.max(np.abs(z))))
+            r_new = float(np.max(np.abs(G)))
+            keep = step <= reuse_below ** 2 or (
+                step <= reuse_below and (r_new <= tol or r_new <= 0.1 * r))
+            if not keep:
+                J = evaluate(jacobian_fun, z, c)
+                J = None if J is None else J[0]
+        if J is None:
+            res.reason = "integrator failed at an accepted Newton step"
+            return res
     return res  # pragma: no cover - the loop always returns
 
 

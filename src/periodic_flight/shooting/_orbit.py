@@ -2,10 +2,11 @@ r"""The result of a periodic-orbit solve: the orbit, its multipliers and its lin
 
 Multipliers stay accurate to their own relative precision however small they are: the
 monodromy matrix is kept as segment factors :math:`\Psi = F_{K-1}\cdots F_0`,
-:math:`F_k = \partial\Phi_k/\partial x_k` (exact CasADi sensitivities, the segments refined
-until every factor has condition number below 1e3), and the exponents come from the periodic
-Schur form of the factors (:func:`periodic_flight.ltp.floquet_exponents`), never from the
-eigenvalues of the formed product.
+:math:`F_k = \partial\Phi_k/\partial x_k` (the variational equations for ``"cvodes"``, exact
+derivatives of the steps for ``"rk"``; the segments refined until every factor has condition
+number below 1e3), and the exponents come from the periodic Schur form of the factors
+(:func:`periodic_flight.ltp.floquet_exponents`), never from the eigenvalues of the formed
+product.
 """
 
 from __future__ import annotations
@@ -215,9 +216,12 @@ def make_orbit(problem, root, c) -> PeriodicOrbit:
     X = z[: nx * K].reshape(K, nx)
     pfree = z[nx * K:]
     p = np.concatenate([pfree, c])
-    # ---- segment factors: from the last Jacobian (multiple shooting) or computed -------
+    # ---- segment factors: from the last Jacobian ("rk" multiple shooting) or computed ----
+    # (the "cvodes" Newton Jacobian is integrated at the looser jacobian_tol, the factors at
+    # tol/1000)
     count = problem.segments
-    if problem.method == "multiple":  # the diagonal blocks of the last Newton Jacobian
+    if problem.method == "multiple" and problem.integrator == "rk":
+        # the diagonal blocks of the last Newton Jacobian: exact derivatives of the steps
         nodes = X
         F = np.stack([root.J[k * nx:(k + 1) * nx, k * nx:(k + 1) * nx] for k in range(K)])
     else:

@@ -11,7 +11,12 @@ Unknowns :math:`z = (x_0, \dots, x_{K-1}, p)`: the state at the K shooting nodes
     \qquad \underbrace{c(x_0, p)}_{\text{point conditions}} = 0,
 
 where :math:`\Phi_k` is the flow of :math:`\dot x = f(t, x, p)` over segment k and the
-cycle means are quadratures integrated alongside the state.
+cycle means are quadratures integrated alongside the state. The Newton Jacobian
+:math:`\partial G/\partial z` is exact for ``"rk"`` (CasADi AD of its steps) and, for
+``"cvodes"``, assembled by the chain rule from the variational equations of each segment
+(one CVODES call per segment for :math:`\Phi_k`, the quadratures and their derivatives with
+respect to :math:`x_k` and the free parameters, see :mod:`._integrators` and
+:meth:`PeriodicOrbitProblem._variational_jacobian`), at the looser ``jacobian_tol``.
 """
 
 from __future__ import annotations
@@ -21,7 +26,7 @@ import numpy as np
 
 from ._errors import ShootingError
 from ._integrators import INTEGRATORS, SegmentIntegrator
-from ._newton import RootResult, ipopt, newton, singular
+from ._newton import RootResult, evaluate, ipopt, newton, singular
 from ._spec import make_spec
 
 __all__ = ["PeriodicOrbitProblem"]
@@ -91,7 +96,9 @@ class PeriodicOrbitProblem:
         State names (default ``x[i]``).
     integrator_options : dict, optional
         CVODES options (``abstol``, ``reltol``, ``max_num_steps``...; default tolerances
-        tol/100), or ``{"steps": N}`` macro steps per period for ``"rk"`` (default 32).
+        tol/100) and ``jacobian_tol``, the tolerance of the variational equations that give
+        the Newton Jacobian (default clip(100 tol, 1e-12, 1e-6); it sets Newton's rate, not
+        the answer); or ``{"steps": N}`` macro steps per period for ``"rk"`` (default 32).
     samples : int, default 256
         Samples of the orbit over one period (dense output interpolates them with cubic
         Hermite polynomials on the exact derivative f).
@@ -227,14 +234,100 @@ class PeriodicOrbitProblem:
         # ---- point conditions at t0 ---------------------------------------------------
         points = s.point(X[:, 0], p) if s.n_point else sym(0, 1)
         G = ca.vertcat(ca.vec(continuity), means, points)
-        J = ca.jacobian(G, z)
+        if sym is ca.SX:  # exact derivative of the discrete "rk" map
+            J = ca.jacobian(G, z)
+        else:  # the variational equations, one CVODES call per segment
+            J = self._variational_jacobian(z, X, p, points, starts, h)
         residual = ca.Function("residual", [z, c], [G, ca.sum2(err)], ["z", "c"],
                                ["G", "err"])
         newton_fun = ca.Function("newton", [z, c], [G, J], ["z", "c"], ["G", "J"])
         self._residual, self._newton = residual, newton_fun
-        self._G_sym = (z, c, G)
+        self._jacobian = ca.Function("jacobian", [z, c], [J], ["z", "c"], ["J"])
+        self._jacobian_tight = None  # built on demand by _accept
+        self._J_sym = (z, c, X, p, points, starts, h)
+        self._G_plain = (z, c, G)
+        self._G_wrapped = None  # _G_sym of "cvodes", built on first use
         self._ipopt = None
         self._factor_cache = {}
+
+    @property
+    def _G_sym(self):
+        """``(z, c, G)``: MX (SX for "rk") symbols and G(z, c), for ipopt and other users.
+
+        For ``"cvodes"`` G is a call of a Function whose CasADi derivative is the chain rule
+        of :meth:`_variational_jacobian` (built on first use), not CasADi's forward
+        sensitivities through CVODES.
+        """
+        if self.integrator == "rk":
+            return self._G_plain
+        if self._G_wrapped is None:
+            self._G_wrapped = self._G_with_jacobian(*self._G_plain)
+        return self._G_wrapped
+
+    def _G_with_jacobian(self, z, c, G):
+        """G wrapped with a custom Jacobian (∂G/∂z, ∂G/∂c) from the variational equations.
+
+        They are integrated at G's own tolerance (tol/100) for ipopt, in place of CasADi's
+        forward sensitivities through CVODES (several times slower).
+        """
+        z_, c_, X, p, points, starts, h = self._J_sym
+        tol = min(float(self._integ.options["abstol"]), float(self._integ.options["reltol"]))
+        Jz, Jc = self._variational_jacobian(z_, X, p, points, starts, h, tol=tol, c=c)
+        out = ca.MX.sym("out_G", G.sparsity())
+        jac = ca.Function("jac_G", [z, c, out], [Jz, Jc], ["z", "c", "out_G"],
+                          ["jac_G_z", "jac_G_c"])
+        fun = ca.Function("G", [z, c], [G], ["z", "c"], ["G"],
+                          {"custom_jacobian": jac, "jac_penalty": 0, "never_inline": True})
+        zs, cs = ca.MX.sym("z", z.size1()), ca.MX.sym("c", c.size1())
+        return zs, cs, fun(zs, cs)
+
+    def _variational_jacobian(self, z, X, p, points, starts, h, tol=None, c=None):
+        r"""J = ∂G/∂z assembled by the chain rule from the segments' variational equations.
+
+        With :math:`S_k = \partial\Phi_k/\partial x_k`, :math:`P_k = \partial\Phi_k/\partial p`,
+        :math:`R_k, Q_k` the derivatives of the segment quadratures (free parameters only):
+
+        .. math::
+
+            \frac{\partial G}{\partial z} = \begin{pmatrix}
+            S_0 & -I & & & P_0 \\ & \ddots & \ddots & & \vdots \\
+            -I & & & S_{K-1} & P_{K-1} \\
+            R_0/T & \cdots & & R_{K-1}/T & \sum_k Q_k/T \\
+            c_x & 0 & \cdots & 0 & c_p \end{pmatrix}
+
+        (K = 1: the first block is :math:`S_0 - I`); the point conditions c are
+        differentiated by CasADi (no integrator in them). ``tol``: of the variational
+        equations (default ``jacobian_tol``). Given the symbol ``c`` of the fixed
+        parameters, also ∂G/∂c (the variational equations then take every parameter),
+        returned as ``(J, J_c)``.
+        """
+        with_fixed = c is not None
+        s, K = self.spec, self.nodes
+        nx, T = s.nx, s.period
+        nf = len(s.free)
+        m = nf + (len(s.fixed) if with_fixed else 0)
+        var = self._integ.variational(m, tol=tol)
+        shoot = var.map(K) if K > 1 else var
+        _, _, Sx, Sp, Rx, Rp = shoot(X, ca.repmat(p, 1, K), ca.DM(starts).T,
+                                     ca.repmat(h, 1, K))
+        eye = ca.MX.eye(nx)
+        rows, rows_c = [], []
+        for k in range(K):  # continuity Φ_k(x_k, p) - x_{k+1}, x_K = x_0
+            blocks = [ca.MX(nx, nx) for _ in range(K)]
+            blocks[k] = Sx[:, k * nx:(k + 1) * nx]
+            blocks[(k + 1) % K] = blocks[(k + 1) % K] - eye
+            rows.append(ca.horzcat(*blocks, Sp[:, k * m:k * m + nf]))
+            rows_c.append(Sp[:, k * m + nf:(k + 1) * m])
+        if s.n_mean:  # (1/T) Σ_k q_k
+            Rp_sum = sum(Rp[:, k * m:(k + 1) * m] for k in range(K)) if m else \
+                ca.MX(s.n_mean, 0)
+            rows.append(ca.horzcat(Rx, Rp_sum[:, :nf]) / T)
+            rows_c.append(Rp_sum[:, nf:] / T)
+        if s.n_point:
+            rows.append(ca.jacobian(points, z))
+            rows_c.append(ca.jacobian(points, c) if with_fixed else None)
+        J = ca.vertcat(*rows)
+        return (J, ca.vertcat(*rows_c)) if with_fixed else J
 
     # ---- bounds ------------------------------------------------------------------------
     def _box(self):
@@ -398,10 +491,10 @@ class PeriodicOrbitProblem:
         bounded = bool(self.bounds)
         history, reasons = [], []
         if not bounded:
-            root = newton(self._newton, self._residual, z0, c, self.tol)
+            root = newton(self._newton, self._residual, z0, c, self.tol, **self._newton_opts())
             history += root.history
             if root.converged:
-                return self._accept(root, "newton", history)
+                return self._accept(root, "newton", history, c)
             reasons.append(f"Newton: {root.reason}")
             if root.G is None or not fallback:  # ipopt cannot start where Newton could not
                 kind = "guess" if root.G is None else (
@@ -411,20 +504,37 @@ class PeriodicOrbitProblem:
         root = ipopt(self._ipopt_solver(), self._newton, z0, c, lbx, ubx, len(z0), self.tol)
         history += root.history
         if not root.converged and root.G is not None:
-            polish = newton(self._newton, self._residual, root.z, c, self.tol, max_iter=8)
+            polish = newton(self._newton, self._residual, root.z, c, self.tol, max_iter=8,
+                            **self._newton_opts())
             inside = np.all(polish.z >= lbx - 1e-9) and np.all(polish.z <= ubx + 1e-9)
             if polish.converged and inside:
                 history += polish.history
                 polish.iterations += root.iterations
-                return self._accept(polish, "ipopt", history)
+                return self._accept(polish, "ipopt", history, c)
         if root.converged:
-            return self._accept(root, "ipopt", history)
+            return self._accept(root, "ipopt", history, c)
         reasons.append(f"ipopt: {root.reason}")
         kind = "singular" if any("singular" in r for r in reasons) else "converge"
         raise ShootingError("periodic orbit not found: " + "; ".join(reasons), history,
                             _HINTS[kind])
 
-    def _accept(self, root, solver, history):
+    def _newton_opts(self) -> dict:
+        """CVODES: J apart from G (trials cost G only), kept over steps below √jacobian_tol."""
+        if self.integrator != "cvodes":
+            return {}
+        return {"jacobian_fun": self._jacobian,
+                "reuse_below": float(np.sqrt(self._integ.jacobian_tol))}
+
+    def _accept(self, root, solver, history, c):
+        if self.integrator == "cvodes" and singular(root.J, 1e2 * self._integ.jacobian_tol):
+            # J is integrated at jacobian_tol: decide a doubtful case on J at tol/1000
+            if self._jacobian_tight is None:
+                z, cs, *rest = self._J_sym
+                J = self._variational_jacobian(z, *rest, tol=self._integ.factor_tol)
+                self._jacobian_tight = ca.Function("jacobian_tight", [z, cs], [J])
+            tight = evaluate(self._jacobian_tight, root.z, c)
+            if tight is not None:
+                root.J = tight[0]
         if singular(root.J):
             raise ShootingError(
                 "the shooting equations are satisfied but their Jacobian is singular, so the "
@@ -451,12 +561,18 @@ class PeriodicOrbitProblem:
         K = nodes.shape[0]
         m = count // K
         if count not in self._factor_cache:
-            seg = self._integ.segment(1.0 / count, sensitivities=True)
             x, pp, t0, h = (ca.MX.sym(n, k) for n, k in
-                            (("x0", self.spec.nx), ("p", seg.size1_in(1)), ("t0", 1),
+                            (("x0", self.spec.nx), ("p", self._integ.np), ("t0", 1),
                              ("h", 1)))
-            xf = seg(x, pp, t0, h)[0]
-            jac = ca.Function("factor", [x, pp, t0, h], [xf, ca.jacobian(xf, x)],
+            if self.integrator == "cvodes":  # variational equations, ten times tighter
+                var = self._integ.variational(0, tol=self._integ.factor_tol,
+                                              quadratures=False)
+                out = var(x, pp, t0, h)
+                xf, F = out[0], out[2]
+            else:
+                xf = self._integ.segment(1.0 / count)(x, pp, t0, h)[0]
+                F = ca.jacobian(xf, x)
+            jac = ca.Function("factor", [x, pp, t0, h], [xf, F],
                               ["x0", "p", "t0", "h"], ["xf", "F"])
             # x_{j+1} = Φ_j(x_j), F_j = ∂Φ_j/∂x_j along each shooting segment, mapped over
             # the nodes

@@ -1,0 +1,172 @@
+"""Benchmark of a complete quasi-steady flight analysis of the dronefly against scipy.
+
+Analysis: :func:`~periodic_flight.flight.trim`, :func:`~periodic_flight.flight.linearize`,
+the Floquet analysis ``sys.floquet()`` of the LTP model and
+:func:`~periodic_flight.flight.averaged_model`, timed *cold* (a fresh ``FlightModel``, the
+CasADi functions built on the way) and *warm* (the same model analysed again). The trim alone is
+also timed as ``PeriodicOrbitProblem(...).solve()`` from the guess of :func:`hover_problem`
+(construction and re-solve reported apart).
+
+Baseline (scipy only, the same right-hand side ``hp.f`` evaluated numerically): the shooting
+function ``G(x0, p) = (x(1) - x0, ∫₀¹ (u, w, θ) dt)`` by ``scipy.integrate.solve_ivp(LSODA,
+rtol=atol=1e-12)`` (the fastest of DOP853, RK45, LSODA on one G here) with the quadratures as
+extra states, solved by ``scipy.optimize.fsolve`` (MINPACK hybrd, finite-difference Jacobian)
+from the same guess, ``xtol=1e-13``; its ‖G‖∞ is reported (target 1e-10). Targets of the
+issue: analysis ≤ 5 s cold, ≤ 1 s warm, trim ≥ 10x faster than the baseline. Run with
+``python benchmarks/bench_flight.py``; :func:`run` returns the rows.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+
+import casadi as ca
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import fsolve
+
+from periodic_flight.aero import QuasiSteady
+from periodic_flight.flight import (
+    FlightModel,
+    averaged_model,
+    hover_problem,
+    linearize,
+    load_insect,
+    trim,
+)
+from periodic_flight.shooting import PeriodicOrbitProblem
+
+INSECT = "dronefly"
+TOL = 1e-10
+
+
+def fresh_model() -> FlightModel:
+    """A new dronefly model with quasi-steady aerodynamics (nothing cached)."""
+    return FlightModel(load_insect(INSECT), QuasiSteady())
+
+
+def analysis(model: FlightModel) -> dict:
+    """Trim, LTP model, Floquet exponents and averaged LTI model; seconds per step."""
+    times, out = {}, {}
+    for step, fn in (("trim", lambda: trim(model)),
+                     ("linearize", lambda: linearize(model, out["trim"])),
+                     ("floquet", lambda: out["linearize"].floquet()),
+                     ("averaged_model", lambda: averaged_model(model, out["trim"]))):
+        t0 = time.perf_counter()
+        out[step] = fn()
+        times[step] = time.perf_counter() - t0
+    return {"times": times, **out}
+
+
+# ---- baseline: fsolve on a solve_ivp shooting function ----------------------------------
+def scipy_trim(hp, method="LSODA", rtol=1e-12):
+    """fsolve on G(z) by solve_ivp; returns (z, ‖G‖∞, G evaluations)."""
+    calls = [0]
+
+    def rhs(t, y, p):
+        x = y[:4]
+        dx = np.asarray(hp.f(t, x, p), dtype=float).ravel()
+        return np.concatenate([dx, [x[0], x[1], x[3]]])  # g = (u, w, θ)
+
+    def shooting(z):
+        calls[0] += 1
+        x0, p = z[:4], z[4:]
+        sol = solve_ivp(rhs, (0.0, hp.period), np.concatenate([x0, np.zeros(3)]),
+                        method=method, rtol=rtol, atol=rtol, args=(p,))
+        end = sol.y[:, -1]
+        return np.concatenate([end[:4] - x0, end[4:] / hp.period])
+
+    z0 = np.concatenate([hp.x0, hp.p0])
+    with warnings.catch_warnings():  # "not making good progress" at the noise floor of G
+        warnings.simplefilter("ignore", RuntimeWarning)
+        z = fsolve(shooting, z0, xtol=1e-13)
+    residual = float(np.max(np.abs(shooting(z))))
+    return z, residual, calls[0]
+
+
+def _direct_problem(hp):
+    def f(t, x, p):
+        return hp.f(t, x, ca.vertcat(*[p[name] for name in hp.free]))
+
+    def g(t, x, p):
+        return hp.g(t, x, ca.vertcat(*[p[name] for name in hp.free]))
+
+    return PeriodicOrbitProblem(f, hp.x0, hp.period, params=dict(zip(hp.free, hp.p0)),
+                                mean_conditions=[g], tol=TOL, names=list(hp.states))
+
+
+def run(repeat: int = 2) -> list[dict]:
+    """Cold, warm and direct-solve times; the scipy baseline once (it takes tens of seconds)."""
+    rows = []
+    # ---- ours, cold: a fresh model, every CasADi function built on the way ---------------
+    t0 = time.perf_counter()
+    model = fresh_model()
+    build_model = time.perf_counter() - t0
+    cold = analysis(model)
+    cold_total = build_model + sum(cold["times"].values())
+    warm = [analysis(model) for _ in range(repeat)]
+    best = min(warm, key=lambda a: sum(a["times"].values()))
+    warm_total = sum(best["times"].values())
+    tr = best["trim"]
+    angles = {k: tr.params_deg[k] for k in tr.free}
+    # ---- ours, the shooting problem directly ----------------------------------------------
+    hp = hover_problem(model)
+    t0 = time.perf_counter()
+    problem = _direct_problem(hp)
+    construct = time.perf_counter() - t0
+    solves = []
+    for _ in range(repeat + 1):
+        t0 = time.perf_counter()
+        orbit = problem.solve()
+        solves.append(time.perf_counter() - t0)
+    # ---- baseline -------------------------------------------------------------------------
+    t0 = time.perf_counter()
+    z, base_res, calls = scipy_trim(hp)
+    base = time.perf_counter() - t0
+    dalpha = max(abs(math.degrees(z[4 + i]) - angles[k]) for i, k in enumerate(hp.free))
+    # two algorithms for the exponents: the shooting factors (variational equations along
+    # the orbit) and the LTP core's Floquet analysis of A(t)
+    rho_shoot = np.sort_complex(tr.orbit.exponents)
+    rho_ltp = np.sort_complex(best["floquet"].exponents)
+    drho = float(np.max(np.abs(rho_shoot - rho_ltp)))
+
+    def steps(a):
+        return ", ".join(f"{k} {v:.2f}" for k, v in a["times"].items())
+
+    rows.append(dict(
+        name="scipy fsolve + solve_ivp(LSODA) trim", value=base, unit="s", baseline=base,
+        ratio=1.0, note=(f"‖G‖∞ {base_res:.1e} after {calls} G evaluations (FD Jacobians); "
+                         f"max |Δangle| vs ours {dalpha:.1e} deg")))
+    rows.append(dict(
+        name="analysis cold (model + trim, linearize, floquet, averaged)", value=cold_total,
+        unit="s", baseline=5.0, ratio=5.0 / cold_total,
+        note=f"target ≤ 5 s (ratio = 5 s / ours); model {build_model:.2f} s, "
+             f"{steps(cold)} s; |Δρ| shooting vs LTP Floquet {drho:.1e}"))
+    rows.append(dict(
+        name="analysis warm (same model again)", value=warm_total, unit="s", baseline=1.0,
+        ratio=1.0 / warm_total,
+        note=f"target ≤ 1 s (ratio = 1 s / ours); {steps(best)} s"))
+    for label, t_ours, res in (("trim cold", cold["times"]["trim"], cold["trim"]),
+                               ("trim warm", best["times"]["trim"], tr),
+                               ("PeriodicOrbitProblem.solve", min(solves), None)):
+        rows.append(dict(
+            name=f"{label} vs scipy baseline", value=t_ours, unit="s", baseline=base,
+            ratio=base / t_ours,
+            note=(f"target ≥ 10x; {res.iterations} Newton iterations, ‖G‖∞ "
+                  f"{res.residual:.1e}" if res is not None else
+                  f"target ≥ 10x; construction {construct:.2f} s, first solve "
+                  f"{solves[0]:.2f} s, {orbit.iterations} Newton iterations, ‖G‖∞ "
+                  f"{orbit.residual:.1e}")))
+    rows.append(dict(
+        name="trim angles (deg)", value=angles["alpha_d"], unit="deg", baseline=None,
+        ratio=None, note=", ".join(f"{k} {v:.8f}" for k, v in angles.items())))
+    return rows
+
+
+if __name__ == "__main__":
+    for row in run():
+        ratio = float("nan") if row["ratio"] is None else row["ratio"]
+        print(f"{row['name']:<62s} {row['value']:9.3f} {row['unit']:<3s} "
+              f"ratio {ratio:7.2f}  {row['note']}")

@@ -509,7 +509,7 @@ def _report(an: FlightAnalysis) -> str:
         L.append(f"| {label} | {ours:.2f}° | "
                  f"{_opt(pt.get(key), '°')} | {_opt(pm.get(key), '°')} |")
     L += ["", f"Residual ‖G‖∞ = {tr.residual:.1e} after {tr.iterations} {tr.solver} "
-          f"iterations; mean vertical force / weight = "
+          f"iterations; cycle mean of −Z_A (body axes) / weight = "
           f"{s['trim']['mean_vertical_force_per_weight']:.6f}.", ""]
     ptp = s["orbit"]["peak_to_peak"]
     L += ["Body oscillation on the orbit (peak to peak): "

@@ -15,8 +15,9 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	MPLBACKEND=Agg $(PY) examples/mathieu_floquet.py --out out/demo
 	MPLBACKEND=Agg $(PY) examples/forced_duffing_orbit.py --out out/demo
-	MPLBACKEND=Agg $(PY) examples/flight_trim.py dronefly --out out/demo
-	@echo "figures in out/demo/"
+	MPLBACKEND=Agg $(VENV)/bin/periodic-flight analyze dronefly --out out/demo/dronefly
+	MPLBACKEND=Agg $(VENV)/bin/periodic-flight analyze hawkmoth --out out/demo/hawkmoth
+	@echo "figures in out/demo/; reports: out/demo/dronefly/report.md, out/demo/hawkmoth/report.md"
 
 test: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 MPLBACKEND=Agg $(PY) -m pytest -q

@@ -30,6 +30,8 @@ from types import MappingProxyType
 
 import numpy as np
 
+from ..ltp import PeriodicMatrix
+
 try:  # Python 3.11+
     import tomllib
 except ModuleNotFoundError:  # pragma: no cover - Python 3.10
@@ -289,6 +291,26 @@ class _BodeData:
     htf: object
 
 
+class _Column(PeriodicMatrix):
+    """Column j of a periodic matrix, evaluated (vectorised) through the matrix itself."""
+
+    def __init__(self, matrix: PeriodicMatrix, j: int):
+        self._matrix, self._j = matrix, int(j)
+        self.period = matrix.period
+        self.shape = (matrix.shape[0], 1)
+
+    @property
+    def breakpoints(self) -> tuple:
+        return self._matrix.breakpoints
+
+    def _eval(self, t):
+        return np.asarray(self._matrix(t))[:, [self._j]]
+
+    def __call__(self, t):
+        values = np.asarray(self._matrix(t))
+        return values[..., [self._j]]
+
+
 def _bode_data(sys, averaged, omega) -> _BodeData:
     """Fundamental and first sidebands of the LTP model for BODE_INPUT → BODE_OUTPUTS."""
     import warnings
@@ -301,8 +323,7 @@ def _bode_data(sys, averaged, omega) -> _BodeData:
     j = sys.input_labels.index("d" + BODE_INPUT)
     rows = [sys.state_labels.index(o) for o in BODE_OUTPUTS]
     C = np.eye(sys.nstates)[rows]
-    B = sys.B
-    sub = ltp(sys.A, lambda t: np.asarray(B(t))[:, [j]], C, period=sys.period,
+    sub = ltp(sys.A, _Column(sys.B, j), C, period=sys.period,
               states=sys.state_labels, inputs=["d" + BODE_INPUT], outputs=list(BODE_OUTPUTS),
               breakpoints=sys.breakpoints, name=sys.name)
     lti = control.ss(np.asarray(averaged.A), np.asarray(averaged.B)[:, [j]], C,
@@ -312,7 +333,9 @@ def _bode_data(sys, averaged, omega) -> _BodeData:
         # A(t) has kinks at the stroke reversals: its harmonics decay slowly; the estimate
         # is reported in the summary instead
         warnings.simplefilter("ignore", HarmonicTruncationWarning)
-        H = harmonic_transfer(sub, omega, harmonics=1)
+        # 64 harmonics of the factors (512 samples): within 1e-6 of the adaptive choice
+        # (2048 samples, 4x the cost) for the dronefly
+        H = harmonic_transfer(sub, omega, harmonics=1, padding=64)
     return _BodeData(sub, lti, H)
 
 

@@ -241,9 +241,16 @@ def _factor_coefficients(sys, fd, padding):
     Vinv = np.linalg.inv(V)
     T = fd.period
     samples = 128 if padding is None else max(128, 1 << int(np.ceil(np.log2(4 * padding + 4))))
+    P = None
     while True:
         t = np.arange(samples) * T / samples
-        P = np.atleast_3d(fd.P(t)).reshape(samples, *V.shape)
+        if P is None:
+            P = np.atleast_3d(fd.P(t)).reshape(samples, *V.shape)
+        else:  # doubled grid: the even samples are the previous ones, P only at the new ones
+            fresh = np.empty((samples, *V.shape), dtype=P.dtype)
+            fresh[::2] = P
+            fresh[1::2] = np.atleast_3d(fd.P(t[1::2])).reshape(samples // 2, *V.shape)
+            P = fresh
         Pinv = np.linalg.inv(P)
         Ch = np.einsum("kpi,kij,jl->kpl", sys.C(t), P, V)
         Bh = np.einsum("ij,kjl,klq->kiq", Vinv, Pinv, sys.B(t))

@@ -9,6 +9,10 @@ from ._analysis import recirculation_length as recirculation_length
 from ._analysis import shedding_statistics as shedding_statistics
 from ._boundary import FarField as FarField
 from ._boundary import WallVorticity as WallVorticity
+from ._cache import SOLVER_VERSION as SOLVER_VERSION
+from ._cache import CacheWarning as CacheWarning
+from ._cache import RunCache as RunCache
+from ._cache import default_cache_dir as default_cache_dir
 from ._errors import CFDError as CFDError
 from ._errors import GridResolutionError as GridResolutionError
 from ._forces import SurfaceLoads as SurfaceLoads
@@ -22,6 +26,14 @@ from ._motion import RigidMotion as RigidMotion
 from ._motion import hovering as hovering
 from ._motion import translation as translation
 from ._poisson import make_poisson as make_poisson
+from ._section import MeanDerivatives as MeanDerivatives
+from ._section import SectionCFD as SectionCFD
+from ._section import SectionLoads as SectionLoads
+from ._section import SectionRun as SectionRun
+from ._section_motion import SectionKinematics as SectionKinematics
+from ._section_motion import StripGeometry as StripGeometry
+from ._section_motion import section_kinematics as section_kinematics
+from ._section_motion import strip_geometry as strip_geometry
 from ._simulate import FlowResult as FlowResult
 from ._simulate import SolverOptions as SolverOptions
 from ._simulate import check_resolution as check_resolution

@@ -1,0 +1,579 @@
+r"""The CFD flight adapter: the r₂ wing section in 2D Navier–Stokes, loads by strip similarity.
+
+:class:`SectionCFD` implements :class:`periodic_flight.aero.AeroModel` (numeric path only). For a
+periodic body motion x(t) it builds the section kinematics (``_section_motion``), runs the flow
+cycle after cycle until the loads repeat,
+
+.. math::
+
+    \delta_k = \max\Bigl(\frac{\lVert F_k - F_{k-1}\rVert}{\lVert F_k\rVert},
+                         \frac{\lVert M_k - M_{k-1}\rVert}{\lVert M_k\rVert}\Bigr) < \text{tol}
+
+(rms norms over the cycle of the section force and moment, compared on 256 phases), and maps
+the last cycle's section loads per unit span F', M' to the two wings,
+
+.. math::
+
+    \mathbf F_w = \frac{S}{c_s}\,(F'_x\hat z_w - F'_y\hat y_w), \qquad
+    \mathbf M_w = (\mathbf r_h + r_F\hat x_w)\times\mathbf F_w
+                  + \frac{\int r^2c^2dr}{r_2^2c_s^2}\,M'\,\hat x_w,
+
+    (X_A, Z_A, M_A) = 2\,(F_{w,x},\ F_{w,z},\ M_{w,y}),
+
+the left wing being the mirror image (see :func:`strip_geometry` for the factors). Every run is
+cached on disk (``_cache``) and independent runs go to a :class:`concurrent.futures.Executor`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from concurrent.futures import Executor, ProcessPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from ..aero import AeroModel, Tabulated, WingMotion
+from ._cache import RunCache, run_key, state_from_arrays, state_to_arrays
+from ._errors import CFDError
+from ._grid import EllipticGrid, ellipse_grid
+from ._section_motion import (
+    SectionKinematics,
+    StripGeometry,
+    reference_speed,
+    section_kinematics,
+    strip_geometry,
+    wing_frames,
+)
+from ._simulate import SolverOptions, check_resolution, simulate
+
+__all__ = ["MeanDerivatives", "SectionCFD", "SectionLoads", "SectionRun", "run_periodic"]
+
+_COMPARE = np.arange(256) / 256.0  # phases at which successive cycles are compared
+_DEFAULT = "default"
+_VARIABLES = ("u", "w", "q")
+
+
+# -- one periodic run ---------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class SectionRun:
+    """Everything that determines one section-flow run (picklable: arrays and dataclasses).
+
+    Attributes
+    ----------
+    kinematics : SectionKinematics
+    grid : EllipticGrid
+        Chord 1 (solver units).
+    nu : float
+        1/Re in solver units.
+    options : SolverOptions
+    """
+
+    kinematics: SectionKinematics
+    grid: EllipticGrid
+    nu: float
+    options: SolverOptions
+
+    def key(self) -> str:
+        """Cache key: sha256 of the kinematics, grid, thickness, viscosity and options."""
+        return run_key({"kinematics": self.kinematics, "grid": self.grid,
+                        "thickness": self.grid.thickness_ratio, "nu": self.nu,
+                        "options": self.options})
+
+
+@dataclass(frozen=True)
+class _Cycle:
+    phase: np.ndarray
+    force: np.ndarray
+    moment: np.ndarray
+
+    def at(self, phase):
+        return (np.interp(phase, self.phase, self.force.real)
+                + 1j * np.interp(phase, self.phase, self.force.imag),
+                np.interp(phase, self.phase, self.moment))
+
+
+def _rel(new, old):
+    num, den = np.sqrt(np.mean(np.abs(new - old) ** 2)), np.sqrt(np.mean(np.abs(new) ** 2))
+    return 0.0 if num == 0.0 else float(num / den) if den > 0 else math.inf
+
+
+def cycle_change(new: _Cycle, old: _Cycle) -> float:
+    """δ = max of the relative rms changes of section force and moment (module docstring)."""
+    fn, mn = new.at(_COMPARE)
+    fo, mo = old.at(_COMPARE)
+    return max(_rel(fn, fo), _rel(mn, mo))
+
+
+def _progress_bar(enabled, total, initial, label):
+    if not enabled:
+        return None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:  # optional dependency (extra "progress")
+        return None
+    return tqdm(total=total, initial=initial, desc=label, unit="c/U", leave=False,
+                mininterval=1.0)
+
+
+def _load_entry(cache, key):
+    entry = cache.load(key) if cache is not None else None
+    if entry is None:
+        return 0, [], None, None
+    try:
+        last = _Cycle(entry["last.phase"], entry["last.force"], entry["last.moment"])
+        return (int(entry["cycles"]), list(entry["changes"]), last, state_from_arrays(entry))
+    except (KeyError, TypeError, ValueError):
+        return 0, [], None, None  # written by another layout: recompute
+
+
+def run_periodic(run: SectionRun, *, cycle_tol: float = 0.005, max_cycles: int = 10,
+                 cache_dir=None, progress: bool = False, label: str = "section") -> dict:
+    """Run the section flow cycle after cycle until the loads repeat; resume from the cache.
+
+    Parameters
+    ----------
+    run : SectionRun
+    cycle_tol : float
+        Stop when the cycle-to-cycle change δ (module docstring) is below this.
+    max_cycles : int
+        Raise :class:`CFDError` if δ is still above ``cycle_tol`` after this many cycles.
+    cache_dir : path-like or None
+        Cache directory; ``None`` runs without a cache.
+    progress : bool
+        Show a tqdm bar (if tqdm is installed) with the time left to ``max_cycles``.
+    label : str
+        Name of the bar.
+
+    Returns
+    -------
+    dict
+        ``cycle`` (the last cycle: phase, force, moment per span in section axes, solver
+        units), ``cycles`` (int), ``changes`` (list of δ, one per cycle after the first).
+
+    Raises
+    ------
+    CFDError
+        Not periodic within ``max_cycles``; the message gives the last change.
+    """
+    cache = RunCache(cache_dir) if cache_dir is not None else None
+    key = run.key()
+    cycles, changes, last, state = _load_entry(cache, key)
+    motion = run.kinematics.motion()
+    period = run.kinematics.period
+    bar = None
+    try:
+        while not (changes and changes[-1] < cycle_tol):
+            if cycles >= max_cycles:
+                change = changes[-1] if changes else math.nan
+                raise CFDError(f"loads not periodic after {cycles} cycles: cycle-to-cycle change "
+                               f"{change:.3g} > cycle_tol = {cycle_tol:g}; raise max_cycles or "
+                               "cycle_tol", None if state is None else state.t)
+            if bar is None:
+                bar = _progress_bar(progress, max_cycles * period, cycles * period, label)
+            callback = None
+            if bar is not None:
+                def callback(s, _bar=bar):
+                    _bar.update(max(0.0, min(s.t, _bar.total) - _bar.n))
+            res = simulate(run.grid, motion, run.nu, (cycles + 1) * period, t0=cycles * period,
+                           moment_point=motion.pivot, options=run.options, initial=state,
+                           callback=callback)
+            new = _Cycle((res.t - cycles * period) / period, res.force, res.moment)
+            if last is not None:
+                changes.append(cycle_change(new, last))
+            last, state, cycles = new, res.final, cycles + 1
+            if bar is not None:
+                bar.set_postfix(cycle=cycles, change=f"{changes[-1]:.2g}" if changes else "-")
+            if cache is not None:
+                cache.store(key, {"cycles": np.array(cycles), "changes": np.array(changes),
+                                  "last.phase": new.phase, "last.force": new.force,
+                                  "last.moment": new.moment, **state_to_arrays(state)})
+    finally:
+        if bar is not None:
+            bar.close()
+    return {"cycle": last, "cycles": cycles, "changes": changes}
+
+
+def _execute(run: SectionRun, settings: dict, phase: np.ndarray) -> dict:
+    """Executor task: one periodic run, its last cycle sampled at ``phase``."""
+    out = run_periodic(run, **settings)
+    force, moment = out["cycle"].at(phase)
+    return {"force": force, "moment": moment, "cycles": out["cycles"],
+            "changes": np.array(out["changes"])}
+
+
+# -- results ------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SectionLoads:
+    """Loads of both wings from the section flow over one converged cycle (SI).
+
+    Attributes
+    ----------
+    phase : (n,) ndarray
+        Phases t/T of the samples.
+    loads : (n, 3) ndarray
+        X_A, Z_A (N), M_A (N m) about the body centre of mass, both wings.
+    cycles : int
+        Cycles run (from rest, or resumed from the cache).
+    change : float
+        Cycle-to-cycle change δ of the last cycle.
+    changes : (cycles - 1,) ndarray
+        δ of every cycle after the first.
+    reynolds : float
+        Section Reynolds number U_s c_s / ν.
+    geometry : StripGeometry
+        Section radius and chord, strip-similarity factors.
+    """
+
+    phase: np.ndarray
+    loads: np.ndarray
+    cycles: int
+    change: float
+    changes: np.ndarray
+    reynolds: float
+    geometry: StripGeometry
+
+    def __repr__(self) -> str:
+        x, z, m = self.mean
+        return (f"SectionLoads({self.phase.size} samples, mean X_A={x:.4g} N, Z_A={z:.4g} N, "
+                f"M_A={m:.4g} N m, {self.cycles} cycles, change {self.change:.3g}, "
+                f"Re {self.reynolds:.4g})")
+
+    @property
+    def mean(self) -> np.ndarray:
+        """Cycle-mean loads (3,), trapezoidal in phase (periodic)."""
+        order = np.argsort(self.phase)
+        ph = np.concatenate([self.phase[order], [self.phase[order[0]] + 1.0]])
+        vals = np.vstack([self.loads[order], self.loads[order[:1]]])
+        return np.sum(0.5 * (vals[1:] + vals[:-1]) * np.diff(ph)[:, None], axis=0)
+
+    def plot(self, axes=None):
+        """Plot X_A, Z_A and M_A against phase; return the two axes (forces, moment)."""
+        import matplotlib.pyplot as plt
+
+        if axes is None:
+            _, axes = plt.subplots(2, 1, sharex=True)
+        axes[0].plot(self.phase, self.loads[:, 0], label="$X_A$")
+        axes[0].plot(self.phase, self.loads[:, 1], label="$Z_A$")
+        axes[0].set_ylabel("N")
+        axes[0].legend()
+        axes[1].plot(self.phase, self.loads[:, 2], label="$M_A$")
+        axes[1].set_ylabel("N m")
+        axes[1].set_xlabel("t / T")
+        axes[0].set_title(f"2D section CFD, Re {self.reynolds:.0f}, {self.cycles} cycles, "
+                          f"change {self.change:.2g}")
+        return axes
+
+
+@dataclass(frozen=True)
+class MeanDerivatives:
+    """Cycle-mean loads and their derivatives at the fixed point u = w = q = 0 (§11), SI.
+
+    Attributes
+    ----------
+    mean_loads : (3,) ndarray
+        Cycle means of X_A, Z_A (N), M_A (N m) with the body at rest.
+    derivatives : (3, 3) ndarray
+        ``derivatives[i, j] = ∂L̄_i/∂x_j``, x_j in (u, w, q), central differences.
+    delta : (3,) ndarray
+        Δu, Δw (m/s), Δq (rad/s).
+    cycles : (7,) ndarray of int
+        Cycles run: at rest, then u±, w±, q±.
+    """
+
+    mean_loads: np.ndarray
+    derivatives: np.ndarray
+    delta: np.ndarray
+    cycles: np.ndarray
+
+
+# -- the adapter --------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class SectionCFD(AeroModel):
+    """Loads of flapping wings from the 2D Navier–Stokes flow of their r₂ section.
+
+    Parameters
+    ----------
+    thickness : float
+        Thickness ratio of the elliptic section.
+    chord : {"mean", "local"}
+        Section chord c_s: the mean chord c̄ (default; section Re = the insect's Re) or c(r₂).
+    grid : EllipticGrid or None
+        Grid of chord 1; default :func:`ellipse_grid` with ``n_theta=128``, far field 25 chords
+        and the smallest ``n_mu`` (multiple of 16, at least 96) that passes the solver's
+        boundary-layer check at 1.25 times the largest section speed of the wing at rest.
+    options : SolverOptions or None
+        Solver options (default ``SolverOptions()``).
+    cycle_tol : float
+        Converged when the cycle-to-cycle change of the loads is below this (0.5 %).
+    max_cycles : int
+        Cycles after which a run that has not converged raises :class:`CFDError`.
+    samples : int
+        Samples per period of the section kinematics (Fourier interpolated).
+    cache : path-like, "default" or None
+        Run cache directory; ``"default"``: ``$PERIODIC_FLIGHT_CACHE`` or
+        ``~/.cache/periodic_flight/cfd``; ``None``: no cache.
+    progress : bool
+        tqdm progress bars (time left), when tqdm is installed.
+
+    Notes
+    -----
+    See ``docs/cfd-flight.rst``: strip similarity, no 3D leading-edge-vortex stabilisation, no
+    tip vortices. Body accelerations (``xdot``) are not used.
+    """
+
+    thickness: float = 0.1
+    chord: str = "mean"
+    grid: EllipticGrid | None = None
+    options: SolverOptions | None = None
+    cycle_tol: float = 0.005
+    max_cycles: int = 10
+    samples: int = 512
+    cache: object = _DEFAULT
+    progress: bool = False
+
+    symbolic = False
+
+    def __post_init__(self):
+        if not 0.0 < self.thickness < 1.0:
+            raise ValueError(f"thickness={self.thickness}: use a ratio in (0, 1), e.g. 0.1")
+        if self.chord not in ("mean", "local"):
+            raise ValueError(f"chord={self.chord!r}; use 'mean' or 'local'")
+        if not self.cycle_tol > 0 or self.max_cycles < 2 or self.samples < 16:
+            raise ValueError("cycle_tol must be > 0, max_cycles >= 2 and samples >= 16")
+        if self.grid is not None and abs(self.grid.chord - 1.0) > 1e-9:
+            raise ValueError(f"grid chord is {self.grid.chord:.6g}; build it with chord=1 "
+                             "(lengths are in section chords)")
+
+    def loads(self, wing: WingMotion, t, x, xdot=None):
+        """Not available: the CFD model has no symbolic path.
+
+        Use :meth:`loads_numeric`, or :meth:`tabulate` for a symbolic first-order model.
+        """
+        raise TypeError("SectionCFD is numeric (symbolic = False): use loads_numeric(), or "
+                        "tabulate() to get an aero.Tabulated model for trim and A(t)")
+
+    # -- set-up -------------------------------------------------------------------------------
+    @property
+    def cache_dir(self):
+        """The cache directory, or ``None`` when caching is off."""
+        if self.cache is None:
+            return None
+        return str(RunCache(None if self.cache == _DEFAULT else self.cache).directory)
+
+    def _setup(self, wing: WingMotion):
+        geom = strip_geometry(wing, self.chord)
+        speed = reference_speed(wing, geom)
+        reynolds = speed * geom.chord / wing.kinematic_viscosity
+        return geom, speed, reynolds
+
+    def _grid(self, wing, geom, speed, reynolds) -> EllipticGrid:
+        if self.grid is not None:
+            return self.grid
+        opts = self.options or SolverOptions()
+        rest = section_kinematics(wing, np.zeros((self.samples, 3)), geom, speed).motion()
+        re_edge = 1.25 * rest.max_speed() * reynolds
+        n_mu = 96
+        while True:
+            grid = ellipse_grid(thickness=self.thickness, n_mu=n_mu, n_theta=128)
+            try:
+                check_resolution(grid, re_edge, opts.min_boundary_layer_points)
+                return grid
+            except CFDError:
+                n_mu += 16
+
+    def section_run(self, wing: WingMotion, body: np.ndarray) -> SectionRun:
+        """The :class:`SectionRun` of body motion ``body`` ((samples, 3) at phases k/samples)."""
+        geom, speed, reynolds = self._setup(wing)
+        kin = section_kinematics(wing, body, geom, speed)
+        return SectionRun(kinematics=kin, grid=self._grid(wing, geom, speed, reynolds),
+                          nu=1.0 / reynolds,
+                          options=self.options or SolverOptions())
+
+    def _settings(self, label: str) -> dict:
+        return {"cycle_tol": self.cycle_tol, "max_cycles": self.max_cycles,
+                "cache_dir": self.cache_dir, "progress": self.progress, "label": label}
+
+    def _body_samples(self, period, t, x) -> np.ndarray:
+        n = self.samples
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        x = np.asarray(x, dtype=float).reshape(t.size, -1)[:, :3]
+        if np.all(x == x[:1]):
+            return np.repeat(x[:1], n, axis=0)
+        phase = np.mod(t / period, 1.0)
+        phase, idx = np.unique(phase, return_index=True)
+        if phase.size < 4:
+            raise ValueError("x varies but has fewer than 4 distinct phases: give the periodic "
+                             "body motion at >= 4 times over the period")
+        x = x[idx]
+        spline = CubicSpline(np.append(phase, phase[0] + 1.0), np.vstack([x, x[:1]]),
+                             bc_type="periodic")
+        grid = np.arange(n) / n
+        return spline(np.where(grid < phase[0], grid + 1.0, grid))
+
+    def _body_loads(self, wing, geom, speed, phase, force, moment) -> np.ndarray:
+        R = wing_frames(wing, np.asarray(phase) * wing.period)[0]
+        xw, yw, zw = R[:, :, 0], R[:, :, 1], R[:, :, 2]
+        q = wing.density * speed**2 * geom.chord  # force per span = F* ρ U² c_s
+        f_span = np.asarray(force) * q
+        m_span = np.asarray(moment) * q * geom.chord
+        f = geom.force_factor * (f_span.real[:, None] * zw - f_span.imag[:, None] * yw)
+        point = np.asarray(wing.hinge)[None, :] + geom.center_of_force * xw
+        m = np.cross(point, f) + geom.couple_factor * m_span[:, None] * xw
+        return 2.0 * np.column_stack([f[:, 0], f[:, 2], m[:, 1]])
+
+    # -- loads --------------------------------------------------------------------------------
+    def section_loads(self, wing: WingMotion, t, x) -> SectionLoads:
+        """Converged periodic loads for the periodic body motion ``x(t)``, as a result.
+
+        Parameters
+        ----------
+        wing : WingMotion
+        t : (n,) array_like
+            Times (s); the motion is taken T-periodic, the loads returned at these times.
+        x : (n, 4) or (n, 3) array_like
+            u, w (m/s), q (rad/s) (θ ignored) at those times (SI).
+
+        Returns
+        -------
+        SectionLoads
+
+        Raises
+        ------
+        CFDError
+            Not periodic within ``max_cycles`` (with the last change), or a solver failure.
+        """
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        geom, speed, reynolds = self._setup(wing)
+        run = self.section_run(wing, self._body_samples(wing.period, t, x))
+        phase = np.mod(t / wing.period, 1.0)
+        out = _execute(run, self._settings("section"), phase)
+        return self._result(wing, geom, speed, reynolds, phase, out)
+
+    def _result(self, wing, geom, speed, reynolds, phase, out) -> SectionLoads:
+        changes = out["changes"]
+        return SectionLoads(phase=phase,
+                            loads=self._body_loads(wing, geom, speed, phase, out["force"],
+                                                   out["moment"]),
+                            cycles=int(out["cycles"]),
+                            change=float(changes[-1]) if changes.size else math.nan,
+                            changes=changes, reynolds=reynolds, geometry=geom)
+
+    def loads_numeric(self, wing: WingMotion, t, x, xdot=None) -> np.ndarray:
+        """Loads (n, 3) X_A, Z_A, M_A (SI) of the converged cycle at times ``t``.
+
+        See :meth:`section_loads`; ``xdot`` is not used.
+        """
+        return self.section_loads(wing, t, x).loads
+
+    # -- derivative runs (model reference §9, §11) ----------------------------------------------
+    def tabulate(self, wing: WingMotion, phase, orbit, delta, *,
+                 executor: Executor | None = None) -> Tabulated:
+        r"""Orbit loads and ±Δ central-difference derivatives as an :class:`aero.Tabulated`.
+
+        Parameters
+        ----------
+        wing : WingMotion
+        phase : (n,) array_like
+            Phases t/T in [0, 1), increasing, at which the loads are tabulated.
+        orbit : (n, 3) or (n, 4) array_like
+            Body motion u, w (m/s), q (rad/s) (θ ignored) of the periodic orbit at ``phase``.
+        delta : float, (3,) sequence or mapping
+            Δu, Δw (m/s), Δq (rad/s); one float applies to all three (mind the units); a
+            mapping ``{"u": ..., "w": ..., "q": ...}``.
+        executor : concurrent.futures.Executor or None
+            Where the seven independent runs go (any object with ``.submit``, e.g.
+            ``dask.distributed.Client(...).get_executor()``); default a
+            :class:`~concurrent.futures.ProcessPoolExecutor` over ``os.cpu_count()`` workers.
+
+        Returns
+        -------
+        aero.Tabulated
+
+        Notes
+        -----
+        Runs: the orbit x₀(t), and x₀(t) ± Δ_j e_j for j in (u, w, q), each until periodic;
+        ``∂L_i/∂x_j(t) = (L_i⁺(t) − L_i⁻(t)) / (2Δ_j)`` (model reference §9). Tasks carry
+        sampled kinematics arrays, never CasADi objects.
+        """
+        return self._tabulate(wing, phase, orbit, delta, executor)[0]
+
+    def _tabulate(self, wing, phase, orbit, delta, executor):
+        phase = np.asarray(phase, dtype=float)
+        orbit = np.asarray(orbit, dtype=float).reshape(phase.size, -1)[:, :3]
+        if np.any(np.diff(phase) <= 0) or phase[0] < 0 or phase[-1] >= 1:
+            raise ValueError("phase must increase strictly within [0, 1)")
+        d = self._delta(delta)
+        base = self._body_samples(wing.period, phase * wing.period, orbit)
+        runs = [("orbit", base)]
+        for j, var in enumerate(_VARIABLES):
+            for sign, tag in ((1.0, "+"), (-1.0, "-")):
+                runs.append((f"{var}{tag}", base + sign * d[j] * np.eye(3)[j]))
+        results = self._map(wing, runs, phase, executor)
+        geom, speed, _ = self._setup(wing)
+        loads = [self._body_loads(wing, geom, speed, phase, r["force"], r["moment"])
+                 for r in results]
+        deriv = np.zeros((phase.size, 3, 3))
+        for j in range(3):
+            deriv[:, :, j] = (loads[1 + 2 * j] - loads[2 + 2 * j]) / (2.0 * d[j])
+        tab = Tabulated(phase=phase, orbit_loads=loads[0], orbit=orbit, derivatives=deriv,
+                        period=wing.period)
+        return tab, [r["cycles"] for r in results]
+
+    def mean_derivatives(self, wing: WingMotion, delta, *, executor: Executor | None = None,
+                         n_phase: int = 256) -> MeanDerivatives:
+        r"""Cycle-mean loads and their ±Δ derivatives with the body held at u = w = q = 0 (§11).
+
+        Parameters
+        ----------
+        wing : WingMotion
+        delta : float, (3,) sequence or mapping
+            Δu, Δw (m/s), Δq (rad/s), as in :meth:`tabulate`.
+        executor : concurrent.futures.Executor or None
+            As in :meth:`tabulate`.
+        n_phase : int
+            Uniform phases over which the cycle means are taken.
+
+        Returns
+        -------
+        MeanDerivatives
+
+        Notes
+        -----
+        ``L̄ = ∫₀¹ L dt``, ``∂L̄_i/∂x_j = (L̄_i(Δ_j e_j) − L̄_i(−Δ_j e_j)) / (2Δ_j)``, with the
+        body motion constant (no intra-cycle oscillation).
+        """
+        phase = np.arange(n_phase) / n_phase
+        tab, cycles = self._tabulate(wing, phase, np.zeros((n_phase, 3)), delta, executor)
+        return MeanDerivatives(mean_loads=tab.orbit_loads.mean(axis=0),
+                               derivatives=tab.derivatives.mean(axis=0),
+                               delta=self._delta(delta), cycles=np.array(cycles, dtype=int))
+
+    @staticmethod
+    def _delta(delta) -> np.ndarray:
+        if isinstance(delta, Mapping):
+            d = np.array([float(delta[v]) for v in _VARIABLES])
+        else:
+            d = np.broadcast_to(np.asarray(delta, dtype=float), (3,)).copy()
+        if not np.all(d > 0):
+            raise ValueError(f"delta must be positive (Δu, Δw, Δq), got {d}")
+        return d
+
+    def _map(self, wing, runs, phase, executor) -> list[dict]:
+        specs = [(self.section_run(wing, body), self._settings(label)) for label, body in runs]
+        if executor is None:
+            workers = max(1, min(len(specs), os.cpu_count() or 1))
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                results = [f.result() for f in
+                           [pool.submit(_execute, run, s, phase) for run, s in specs]]
+        else:
+            futures = [executor.submit(_execute, run, s, phase) for run, s in specs]
+            results = [f.result() for f in futures]
+        return results
+
+    def __repr__(self) -> str:
+        return (f"SectionCFD(thickness={self.thickness:g}, chord={self.chord!r}, "
+                f"cycle_tol={self.cycle_tol:g}, max_cycles={self.max_cycles}, "
+                f"cache={self.cache_dir!r})")

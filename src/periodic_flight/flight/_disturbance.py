@@ -355,7 +355,7 @@ def disturbance_response(model, trim, case, *, horizon=None, timepts=None, ampli
         The hover: orbit x₀(t), free parameters p₀ (in the order of ``trim.problem.free``).
     case : {"a", "unstable-mode", "b", "fast-subsidence", "c", "gust", "d", "pitch"}
         (a) only the unstable oscillatory Floquet mode: δx(0) = Re(e^{iφ} p(0)), φ making the
-        largest entry of p(0) real positive, scaled to max |δx(0)| = amplitude (default 0.1);
+        largest entry of p(0) real positive, scaled to max ``|δx(0)|`` = amplitude (default 0.1);
         (b) only the fast subsidence mode, likewise (default 0.1); (c) gust δu(0) = amplitude
         (default 0.1); (d) pitch δθ(0) = amplitude (default 0.2 rad); other components zero.
     horizon : float, optional

@@ -3,79 +3,165 @@
 ``run()`` returns a list of dicts (name, value, unit, baseline, ratio, note):
 
 * ``cfd_step_ns_per_point``: cost of one time step (Poisson solve, convection, ADI diffusion,
-  boundary values, loads) per grid point, against the cost per point of a numpy triad
-  ``a = b + s*c`` on arrays of the same size measured in the same run (a memory-bandwidth
-  yardstick: the step streams a few dozen such arrays, so a ratio of 30-100 means the step is
-  bound by numpy's array passes rather than by arithmetic);
-* ``cfd_hover_cycle_s``: wall time of one hovering stroke cycle (Re 150) on the default grid.
+  boundary values, loads every fifth step as ``simulate`` records them) per grid point on the
+  default 97 × 128 ellipse grid, hovering at Re 150; baseline: the same step of the first
+  implementation (commit ``f572ba7``, read from git into a temporary package) timed in the
+  same process, interleaved, best of several rounds; ratio = old / new (speed-up);
+* ``cfd_step_bandwidth_bound_ns_per_point``: what the step would cost if it did nothing but
+  move its bytes: :data:`STEP_BYTES_PER_POINT` (8-byte reads and writes per grid point, counted
+  from the code of one step, see below) divided by the bandwidth of ``np.copyto`` on arrays of
+  the grid's size (they stay in cache, as the step's arrays do) measured in the same process;
+  ratio = measured step / this bound (how far the step is from streaming speed: Python
+  overhead of ~150 numpy and LAPACK calls, the serial recurrences of the tridiagonal solves,
+  the FFT arithmetic);
+* ``cfd_copy_bandwidth_GBps``: the copy bandwidth itself, in cache (baseline: a 64 MB copy,
+  main memory);
+* ``cfd_hover_cycle_s``: wall time of one hovering wingbeat (Re 150, ``simulate`` as the
+  ``convergence`` case runs it) on the default grid; baseline: the 20 s target.
 
-Run ``python benchmarks/bench_cfd.py`` to print them (set OMP_NUM_THREADS=1 on shared
-machines).
+Run ``python benchmarks/bench_cfd.py`` (OPENBLAS_NUM_THREADS=1 on shared machines).
 """
 
 from __future__ import annotations
 
+import importlib
 import math
+import pathlib
+import subprocess
+import sys
+import tempfile
 import time
 
 import numpy as np
 
 import periodic_flight.cfd as cfd
 
+#: 8-byte array reads + writes per grid point in one step, counted from the code (operands
+#: and result of every full-grid numpy operation, LAPACK solves as read + write of the
+#: right-hand side and the factors): frame stream function and ψ_r 17, fused convection /
+#: diffusion / sponge 110, Adams–Bashforth and dt 12, θ solve 12, transposes, μ solve and
+#: update 15, sponge circulation 2, Poisson (source, FFTs, mode transposes, solve) 20.
+STEP_BYTES_PER_POINT = 8 * 188
 
-def _triad_ns_per_point(n: int, repeat: int = 200) -> float:
-    b = np.random.default_rng(0).random(n)
-    c = np.random.default_rng(1).random(n)
-    a = np.empty(n)
+BASELINE_COMMIT = "f572ba7"
+
+
+def _copy_bandwidth(n: int, repeat: int) -> float:
+    """Bytes per second of ``np.copyto`` of ``n`` doubles (8 bytes read + 8 written each)."""
+    a = np.random.default_rng(0).random(n)
+    b = np.empty(n)
     best = math.inf
     for _ in range(5):
         t0 = time.perf_counter()
         for _ in range(repeat):
-            np.multiply(c, 1.5, out=a)
-            np.add(a, b, out=a)
+            np.copyto(b, a)
         best = min(best, (time.perf_counter() - t0) / repeat)
-    return best / n * 1e9
+    return 16.0 * n / best
 
 
-def _step_ns_per_point(grid, steps: int = 300) -> float:
-    motion = cfd.hovering()
-    nu = 1.0 / 150.0
-    step = cfd.make_step(grid, motion, nu)
-    state = cfd.initial_state(grid, motion)
+def _baseline_module():
+    """The solver package of commit BASELINE_COMMIT, imported under another name, or None."""
+    root = pathlib.Path(__file__).resolve().parent.parent
+    sub = "src/periodic_flight/cfd"
+    try:
+        names = subprocess.run(
+            ["git", "ls-tree", "--name-only", BASELINE_COMMIT, sub + "/"],
+            cwd=root,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.split()
+        tmp = pathlib.Path(tempfile.mkdtemp(prefix="cfd_baseline_"))
+        pkg = tmp / "_cfd_baseline"
+        pkg.mkdir()
+        for name in names:
+            text = subprocess.run(
+                ["git", "show", f"{BASELINE_COMMIT}:{name}"],
+                cwd=root,
+                capture_output=True,
+                text=True,
+                check=True,
+            ).stdout
+            (pkg / pathlib.Path(name).name).write_text(text)
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    sys.path.insert(0, str(tmp))
+    try:
+        return importlib.import_module("_cfd_baseline")
+    finally:
+        sys.path.remove(str(tmp))
+
+
+def _stepper(mod, nu: float):
+    grid = mod.ellipse_grid()
+    motion = mod.hovering()
+    step = mod.make_step(grid, motion, nu)
+    state = mod.initial_state(grid, motion)
     for _ in range(20):  # warm up the factorisations
         state = step(state)
+    return grid, step, state
+
+
+def _time_steps(mod, grid, step, state, nu: float, steps: int) -> float:
     t0 = time.perf_counter()
-    for _ in range(steps):
+    for k in range(steps):
         state = step(state)
-        cfd.surface_loads(grid, state.omega, state.frame, nu)
-    per_step = (time.perf_counter() - t0) / steps
-    return per_step / (grid.shape[0] * grid.shape[1]) * 1e9
+        if k % 5 == 0:
+            mod.surface_loads(grid, state.omega, state.frame, nu)
+    return (time.perf_counter() - t0) / steps
 
 
-def run(*, cycle: bool = True) -> list[dict]:
+def run(*, cycle: bool = True, rounds: int = 3, steps: int = 300) -> list[dict]:
     """Measure the solver; return one dict per benchmark."""
-    grid = cfd.ellipse_grid()
-    n = grid.shape[0] * grid.shape[1]
-    triad = _triad_ns_per_point(n)
-    step = _step_ns_per_point(grid)
+    nu = 1.0 / 150.0
+    grid, step, state = _stepper(cfd, nu)
+    points = grid.shape[0] * grid.shape[1]
+    old = _baseline_module()
+    old_setup = None if old is None else _stepper(old, nu)
+    new_t, old_t = math.inf, math.inf
+    for _ in range(rounds):  # interleaved, so that the load of a shared machine hits both
+        new_t = min(new_t, _time_steps(cfd, grid, step, state, nu, steps))
+        if old_setup is not None:
+            old_t = min(old_t, _time_steps(old, *old_setup, nu, steps))
+    new_ns = new_t / points * 1e9
+    old_ns = old_t / points * 1e9 if old is not None else None
+    bw_cache = _copy_bandwidth(points, 2000)
+    bw_dram = _copy_bandwidth(8 * 1024 * 1024, 5)
+    bound_ns = STEP_BYTES_PER_POINT / bw_cache * 1e9
     out = [
         {
             "name": "cfd_step_ns_per_point",
-            "value": step,
+            "value": new_ns,
             "unit": "ns",
-            "baseline": triad,
-            "ratio": step / triad,
-            "note": f"default ellipse grid {grid.shape[0]}x{grid.shape[1]}; baseline: numpy "
-            "triad a = b + s*c of the same size (ns per point)",
-        }
+            "baseline": old_ns,
+            "ratio": None if old_ns is None else old_ns / new_ns,
+            "note": f"default ellipse grid {grid.shape[0]}x{grid.shape[1]}, "
+            f"{new_t * 1e3:.3f} ms a step; baseline: commit {BASELINE_COMMIT} in the same "
+            "process (ratio = speed-up)",
+        },
+        {
+            "name": "cfd_step_bandwidth_bound_ns_per_point",
+            "value": bound_ns,
+            "unit": "ns",
+            "baseline": new_ns,
+            "ratio": new_ns / bound_ns,
+            "note": f"{STEP_BYTES_PER_POINT} B per point per step / in-cache copy bandwidth; "
+            "ratio = measured step over this bound",
+        },
+        {
+            "name": "cfd_copy_bandwidth_GBps",
+            "value": bw_cache / 1e9,
+            "unit": "GB/s",
+            "baseline": bw_dram / 1e9,
+            "ratio": bw_cache / bw_dram,
+            "note": f"np.copyto of {points} doubles (in cache); baseline: 64 MB (main memory)",
+        },
     ]
     if cycle:
         motion = cfd.hovering()
         period = math.pi * 2.5
         t0 = time.perf_counter()
-        res = cfd.simulate(
-            grid, motion, 1.0 / 150.0, period, options=cfd.SolverOptions(record_every=5)
-        )
+        res = cfd.simulate(grid, motion, nu, period, options=cfd.SolverOptions(record_every=5))
         wall = time.perf_counter() - t0
         out.append(
             {
@@ -93,7 +179,9 @@ def run(*, cycle: bool = True) -> list[dict]:
 
 if __name__ == "__main__":
     for row in run():
+        base = float("nan") if row["baseline"] is None else row["baseline"]
+        ratio = float("nan") if row["ratio"] is None else row["ratio"]
         print(
-            f"{row['name']:28s} {row['value']:10.4g} {row['unit']:3s} "
-            f"baseline {row['baseline']:.4g}  ratio {row['ratio']:.3g}  ({row['note']})"
+            f"{row['name']:40s} {row['value']:10.4g} {row['unit']:4s} "
+            f"baseline {base:.4g}  ratio {ratio:.3g}  ({row['note']})"
         )

@@ -174,3 +174,27 @@ def test_result_plot_and_repr():
     assert "FlowResult" in repr(res) and "steps" in repr(res)
     c = res.coefficients(speed=1.0)
     np.testing.assert_allclose(c["cx"], 2 * res.force_inertial.real)
+
+
+def test_fused_explicit_terms_match_the_reference_stencils():
+    # the fused pass of make_step against contravariant_velocity, convection and laplacian
+    # evaluated one by one on a random field, and the expanded frame stream function against
+    # FrameState.stream_function
+    from periodic_flight.cfd import _stepping as st
+
+    g = cfd.ellipse_grid(n_mu=24, n_theta=32, thickness=0.15, far_field=8)
+    rng = np.random.default_rng(7)
+    omega, psi_rel = rng.standard_normal(g.shape), rng.standard_normal(g.shape)
+    nu = 0.03
+    sigma = rng.random((g.n_mu - 1, 1))
+    ker = st._Kernel(g, nu, sigma)
+    conv, diff, rate = st._explicit_terms(ker, omega, psi_rel)
+    u_mu, u_th = st.contravariant_velocity(g, psi_rel)
+    np.testing.assert_allclose(conv, st.convection(g, omega, u_mu, u_th), rtol=1e-12, atol=1e-9)
+    ref = nu * st.laplacian(g, omega) - sigma * omega[1:-1]
+    np.testing.assert_allclose(diff, ref, rtol=1e-12, atol=1e-9)
+    assert rate == pytest.approx(np.max(np.abs(u_mu) / g.dmu + np.abs(u_th) / g.dtheta))
+    frame = cfd.hovering(pivot=-0.2 + 0.05j).state(0.7)
+    np.testing.assert_allclose(
+        ker.frame_stream(frame), frame.stream_function(g.z), rtol=1e-12, atol=1e-12
+    )

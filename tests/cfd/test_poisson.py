@@ -51,3 +51,40 @@ def test_dipole_is_exact_for_harmonic_data():
     exact = 0.25 * np.sin(g.theta)[None, :] / r
     assert abs(c) < 1e-12
     assert np.abs(psi - exact).max() < 5e-3
+
+
+def _dense(sub, diag, sup, cyclic=False):
+    a = np.diag(diag) + np.diag(sub[1:], -1) + np.diag(sup[:-1], 1)
+    if cyclic:
+        a[0, -1], a[-1, 0] = sub[0], sup[-1]
+    return a
+
+
+@pytest.mark.parametrize("symmetric", [True, False])
+def test_batched_tridiagonal_solves_match_dense_solves(symmetric):
+    # the symmetrised L D L^T path (equal coefficients left and right, as the ADI lines) and
+    # the pivoted LU fallback (unequal ones) against numpy's dense solver
+    from periodic_flight.cfd._tridiagonal import (
+        factor_cyclic,
+        factor_lines,
+        solve_cyclic,
+        solve_lines,
+    )
+
+    rng = np.random.default_rng(3)
+    lines, n = 4, 11
+    b = 0.1 + rng.random((lines, n))
+    if symmetric:
+        sub, diag, sup = -b, 1.0 + 2.0 * b, -b
+    else:
+        sub, diag, sup = -b, 2.5 + rng.random((lines, n)), -rng.random((lines, n))
+    rhs = rng.standard_normal((lines, n))
+    fac = factor_lines(sub, diag, sup)
+    assert fac[0] == ("pt" if symmetric else "gt")
+    x = solve_lines(fac, rhs)
+    xc = solve_cyclic(factor_cyclic(sub, diag, sup), rhs)
+    for k in range(lines):
+        ref = np.linalg.solve(_dense(sub[k], diag[k], sup[k]), rhs[k])
+        ref_c = np.linalg.solve(_dense(sub[k], diag[k], sup[k], cyclic=True), rhs[k])
+        np.testing.assert_allclose(x[k], ref, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(xc[k], ref_c, rtol=1e-12, atol=1e-12)

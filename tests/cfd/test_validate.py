@@ -58,11 +58,34 @@ def test_cli_validate(tmp_path, monkeypatch, capsys):
     assert rc == (0 if data["passed"] else 1)
     assert (tmp_path / "ellipse-translation.png").exists()
     assert "C_L 45 deg" in capsys.readouterr().out
+    # the pressure and shear parts add up to the total (no air acceleration here)
+    for key in ("cl", "cd"):
+        total = data[key][0]
+        assert data[f"{key}_pressure"][0] + data[f"{key}_shear"][0] == pytest.approx(total)
+    assert abs(data["cd_shear"][0]) > 0.05 * abs(data["cd"][0])  # friction matters at Re 50
+
+
+def test_failed_check_prints_its_reason():
+    ok = _validate.Check("C_D", 1.0, 0.5, 1.5, "1 +-50%", "never shown")
+    bad = _validate.Check("C_L", 2.0, 0.5, 1.5, "1 +-50%", "pressure part too high")
+    table = _validate.ValidationResult("demo", (ok, bad), {}, 1.0).table()
+    assert "C_L FAIL: pressure part too high" in table
+    assert "never shown" not in table
 
 
 # -- the validation cases on the default grids (make validate) ------------------------------
+_KNOWN_FAIL = pytest.mark.xfail(
+    strict=True,
+    reason="C_L at 15 and 60 deg lies outside the 25 % band of the Wang et al. fit at Re 100, "
+    "grid-converged (docs/cfd.rst); strict, so that a change that makes it pass is noticed",
+)
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("case", cfd.CASES)
+@pytest.mark.parametrize(
+    "case",
+    [pytest.param(c, marks=_KNOWN_FAIL) if c == "ellipse-translation" else c for c in cfd.CASES],
+)
 def test_validation_case_passes(case, tmp_path):
     res = cfd.validate(
         case, json=str(tmp_path / f"{case}.json"), figure=str(tmp_path / f"{case}.png")

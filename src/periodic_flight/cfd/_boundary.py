@@ -100,6 +100,9 @@ def apply_boundary(
         omega[-1] = 0.0
     else:
         row = psi_rel[-2]
-        u_mu = np.roll(row, -1) - np.roll(row, 1)  # sign of dψ_r/dθ is that of U^μ
+        u_mu = np.empty_like(row)  # sign of dψ_r/dθ (central difference) is that of U^μ
+        np.subtract(row[2:], row[:-2], out=u_mu[1:-1])
+        u_mu[0] = row[1] - row[-1]
+        u_mu[-1] = row[0] - row[-2]
         omega[-1] = np.where(u_mu > 0.0, omega[-2], 0.0)
     return omega

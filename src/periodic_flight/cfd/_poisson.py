@@ -19,8 +19,9 @@ independent tridiagonal system in μ:
   at the wall and with it the constant C that makes the wall a streamline of the relative
   flow.
 
-The systems of all modes are stacked into one tridiagonal matrix factorised once (LAPACK
-``gttrf``); each solve is one ``gttrs`` call.
+The systems of all modes, negated, are symmetric positive definite; they are stacked into one
+tridiagonal matrix factorised once as L D Lᵀ (LAPACK ``pttrf``); each solve is one ``pttrs``
+call with the real and imaginary parts as two right-hand sides.
 """
 
 from __future__ import annotations
@@ -82,44 +83,51 @@ def make_poisson(grid: EllipticGrid) -> Callable[[np.ndarray, np.ndarray], tuple
     n, m = grid.n_mu, grid.n_theta // 2 + 1
     h2 = grid.dmu**2
     kap2 = modified_wavenumbers(grid)[1:]  # modes k >= 1
-    diag_k = -(2.0 + kap2 * h2)
-    r = 0.5 * (-diag_k - np.sqrt(diag_k**2 - 4.0))  # decaying root
-    # stacked unknowns: mode k (1..m-1) block of n rows, psi_1 .. psi_N
+    diag_k = 2.0 + kap2 * h2  # of the negated (positive-definite) system
+    r = 0.5 * (diag_k - np.sqrt(diag_k**2 - 4.0))  # decaying root
+    # stacked unknowns: mode k (1..m-1) block of n rows, psi_1 .. psi_N; the system
+    # -psi_{j-1} + (2 + kap2 h2) psi_j - psi_{j+1} = -h2 (S omega)_hat_j is symmetric positive
+    # definite (diagonally dominant): L D L^T without pivoting
     d = np.repeat(diag_k, n).reshape(m - 1, n)
-    d[:, -1] += r
-    dl = np.ones((m - 1, n))
-    dl[:, -1] = 0.0  # no coupling between consecutive blocks
-    du = np.ones((m - 1, n))
-    du[:, -1] = 0.0
-    dl_f, d_f, du_f, du2_f, ipiv, info = lapack.dgttrf(dl.ravel()[:-1], d.ravel(), du.ravel()[:-1])
+    d[:, -1] -= r
+    e = -np.ones((m - 1, n))
+    e[:, -1] = 0.0  # no coupling between consecutive blocks
+    d_f, e_f, info = lapack.dpttrf(d.ravel(), e.ravel()[:-1])
     if info != 0:  # pragma: no cover - the matrix is diagonally dominant
         raise RuntimeError("Poisson factorisation failed")
-    S = grid.S
+    source = grid.S * h2  # f = -rfft(S omega) h2 is the right-hand side of the k-systems
+    n_theta, dmu = grid.n_theta, grid.dmu
 
     def solve(
         omega: np.ndarray, psi_wall: np.ndarray, far_slope: float = 0.0
     ) -> tuple[np.ndarray, float]:
-        f = np.fft.rfft(-S * omega, axis=1) * h2  # (n+1, m)
+        f = np.fft.rfft(source * omega, axis=1)  # -f of the module equations, (n+1, m)
         wall_hat = np.fft.rfft(psi_wall)
         psi_hat = np.empty((n + 1, m), dtype=complex)
         # k = 0: march inward from psi = 0 and the slope at the far field;
         # g_j = psi_j - psi_{j+1}, ghost psi_{N+1} = psi_{N-1} + 2 dmu slope
-        f0 = f[:, 0].real
+        f0 = -f[:, 0].real
         g = np.empty(n)
-        g[-1] = 0.5 * f0[n] - grid.dmu * far_slope * grid.n_theta
+        g[-1] = 0.5 * f0[n] - dmu * far_slope * n_theta
         g[:-1] = g[-1] + np.cumsum(f0[n - 1 : 0 : -1])[::-1]
         psi0 = np.zeros(n + 1)
         psi0[:n] = np.cumsum(g[::-1])[::-1]
         psi_hat[:, 0] = psi0
-        # k >= 1: tridiagonal in mu per mode
-        rhs = f[1:, 1:].T.copy()  # (m-1, n)
-        rhs[:, 0] -= wall_hat[1:]
-        b = np.stack([rhs.real.ravel(), rhs.imag.ravel()], axis=1)
-        x, info = lapack.dgttrs(dl_f, d_f, du_f, du2_f, ipiv, b)
-        psi_hat[1:, 1:] = (x[:, 0] + 1j * x[:, 1]).reshape(m - 1, n).T
+        # k >= 1: one tridiagonal system in mu per mode; real and imaginary parts as the two
+        # columns of a Fortran-ordered right-hand side (N, 2)
+        b = np.empty((2, m - 1, n))
+        fk = f[1:, 1:]
+        b[0] = fk.real.T
+        b[1] = fk.imag.T
+        b[0, :, 0] += wall_hat[1:].real
+        b[1, :, 0] += wall_hat[1:].imag
+        x, info = lapack.dpttrs(d_f, e_f, b.reshape(2, -1).T, overwrite_b=1)
+        x = x.T.reshape(2, m - 1, n)
+        psi_hat.real[1:, 1:] = x[0].T
+        psi_hat.imag[1:, 1:] = x[1].T
         psi_hat[0, 1:] = wall_hat[1:]
-        psi = np.fft.irfft(psi_hat, n=grid.n_theta, axis=1)
-        c = (psi0[0] - wall_hat[0].real) / grid.n_theta
+        psi = np.fft.irfft(psi_hat, n=n_theta, axis=1)
+        c = (psi0[0] - wall_hat[0].real) / n_theta
         return psi, c
 
     return solve

@@ -30,6 +30,13 @@ one step (Thom's formula from ψ at the new time); this coupling is what still l
 Δt ≤ 0.5 Δn²/ν with Δn the smallest wall-normal spacing (measured unstable above about 1 for a
 resting cylinder). The step is min(that, CFL / max(|U^μ|/Δμ + |U^θ|/Δθ)), rounded down to the
 levels Δt_max · 2^{−k/4} so that the factorisations are reused as the motion changes.
+
+Implementation: ``make_step`` evaluates convection, diffusion and sponge in one fused pass
+(:func:`_explicit_terms`) that shares the differences of ω between the upwind stencil and the
+Laplacian, takes the θ-neighbours from one θ-padded copy of ω instead of ``np.roll``, and keeps
+ψ_r of the state it produced so that the frame stream function is evaluated once a step. The
+reference functions :func:`contravariant_velocity`, :func:`convection` and :func:`laplacian`
+spell the same terms out one by one; the tests check the fused pass against them.
 """
 
 from __future__ import annotations
@@ -95,10 +102,12 @@ class FlowState:
         )
 
 
-def _solve_flow(grid, poisson, omega, frame, far_field, wall, circulation_out=0.0):
-    psi_wall = frame.stream_function(grid.wall_z)
-    psi, c = poisson(omega, psi_wall, circulation_out / (2.0 * math.pi))
-    psi_rel = psi - frame.stream_function(grid.z)
+def _solve_flow(
+    grid, poisson, omega, frame, far_field, wall, circulation_out=0.0, frame_stream=None
+):
+    psi_f = frame.stream_function(grid.z) if frame_stream is None else frame_stream(frame)
+    psi, c = poisson(omega, psi_f[0], circulation_out / (2.0 * math.pi))
+    psi_rel = psi - psi_f
     apply_boundary(grid, omega, psi_rel, c, frame.omega, far_field, wall)
     return psi, psi_rel, c
 
@@ -180,6 +189,117 @@ def laplacian(grid: EllipticGrid, omega: np.ndarray) -> np.ndarray:
     return (lap_mu + lap_th) / grid.S[1:-1]
 
 
+class _Kernel:
+    """Constant arrays of the fused explicit terms of one grid, viscosity and sponge."""
+
+    def __init__(self, grid: EllipticGrid, nu: float, sigma: np.ndarray):
+        s = grid.S[1:-1]
+        # U^mu/dmu = (psi_{i+1} - psi_{i-1}) k, U^theta/dtheta = (psi_{j-1} - psi_{j+1}) k,
+        # k = 1/(2 dtheta dmu S); the 1/12 of the upwind stencils is folded in
+        self.k12 = (0.5 / (grid.dtheta * grid.dmu * 12.0)) / s
+        self.c_mu = (nu / grid.dmu**2) / s
+        self.c_th = (nu / grid.dtheta**2) / s
+        self.c_0 = -2.0 * (self.c_mu + self.c_th) - sigma
+        self.n_theta = grid.n_theta
+        x, y = grid.z.real, grid.z.imag
+        self.x, self.y, self.r2 = x, y, x * x + y * y
+
+    def frame_stream(self, frame: FrameState) -> np.ndarray:
+        """ψ_f = Im(conj(V) z) − ½Ω|z − z_p|² on the grid, expanded in x, y and |z|²."""
+        v, om, p = frame.velocity, frame.omega, frame.pivot
+        out = self.x * (om * p.real - v.imag)
+        out += self.y * (v.real + om * p.imag)
+        out += self.r2 * (-0.5 * om)
+        out -= 0.5 * om * (p.real**2 + p.imag**2)
+        return out
+
+
+def _explicit_terms(ker: _Kernel, omega: np.ndarray, psi_rel: np.ndarray):
+    r"""Return (convection, ν∇²ω − σω, CFL rate) at the interior nodes in one fused pass.
+
+    Parameters
+    ----------
+    ker : _Kernel
+    omega, psi_rel : ndarray, shape (n_mu + 1, n_theta)
+
+    Returns
+    -------
+    conv : ndarray, shape (n_mu − 1, n_theta)
+        −(U^μ ω_μ + U^θ ω_θ), the same stencils as :func:`convection`.
+    diff : ndarray, shape (n_mu − 1, n_theta)
+        ν(δ²_μ + δ²_θ)ω/S − σω, as :func:`laplacian` plus the sponge.
+    rate : float
+        max(|U^μ|/Δμ + |U^θ|/Δθ).
+
+    Notes
+    -----
+    With a = U^μ/(12Δμ), b = U^θ/(12Δθ), sums s_k = ω_{+k} + ω_{−k} and differences
+    d_k = ω_{+k} − ω_{−k} along each direction,
+    −conv = a(8d₁ − d₂) + |a|(s₂ − 4s₁ + 6ω) + (the same in θ with b), and
+    6 a d₁ in μ next to the wall and the far field (second-order central).
+    """
+    w = omega[1:-1]
+    nt = ker.n_theta
+    wp = np.empty((w.shape[0], nt + 4))  # theta-padded copy: two ghost columns each side
+    wp[:, 2:-2] = w
+    wp[:, :2] = w[:, -2:]
+    wp[:, -2:] = w[:, :2]
+    p = psi_rel[1:-1]
+    a = np.empty_like(w)
+    np.subtract(p[:, 2:], p[:, :-2], out=a[:, 1:-1])
+    a[:, 0] = p[:, 1] - p[:, -1]
+    a[:, -1] = p[:, 0] - p[:, -2]
+    a *= ker.k12
+    b = psi_rel[:-2] - psi_rel[2:]
+    b *= ker.k12
+    aa, ab = np.abs(a), np.abs(b)
+    q = aa + ab
+    rate = 12.0 * float(np.max(q))
+    tmp = np.empty_like(w)
+    # theta direction: t = |b|(s2 - 4 s1) + b(8 d1 - d2)
+    s1 = wp[:, 3:-1] + wp[:, 1:-3]
+    diff = ker.c_th * s1
+    np.add(wp[:, 4:], wp[:, :-4], out=tmp)
+    s1 *= 4.0
+    tmp -= s1
+    t = tmp * ab
+    np.subtract(wp[:, 3:-1], wp[:, 1:-3], out=tmp)
+    tmp *= 8.0
+    tmp -= wp[:, 4:]
+    tmp += wp[:, :-4]
+    tmp *= b
+    t += tmp
+    # the 6ω terms of both directions, 6ω(|a| + |b|); only 6ω|b| next to the wall and the far
+    # field, where the mu difference is central
+    q[0] = ab[0]
+    q[-1] = ab[-1]
+    np.multiply(w, q, out=tmp)
+    tmp *= 6.0
+    t += tmp
+    # mu direction: |a|(s2 - 4 s1) + a(8 d1 - d2) inside, 6 a d1 next to the boundaries
+    np.add(omega[2:], omega[:-2], out=s1)
+    np.multiply(ker.c_mu, s1, out=tmp)
+    diff += tmp
+    np.multiply(ker.c_0, w, out=tmp)
+    diff += tmp
+    inner = tmp[1:-1]
+    np.add(omega[4:], omega[:-4], out=inner)
+    s1 *= 4.0
+    inner -= s1[1:-1]
+    inner *= aa[1:-1]
+    t[1:-1] += inner
+    np.subtract(omega[2:], omega[:-2], out=tmp)
+    t[0] += 6.0 * a[0] * tmp[0]
+    t[-1] += 6.0 * a[-1] * tmp[-1]
+    inner *= 8.0
+    inner -= omega[4:]
+    inner += omega[:-4]
+    inner *= a[1:-1]
+    t[1:-1] += inner
+    np.negative(t, out=t)
+    return t, diff, rate
+
+
 def _factor_adi(grid: EllipticGrid, nu: float, dt: float):
     s = grid.S[1:-1]  # (n_mu-1, n_theta)
     b_mu = (0.5 * nu * dt / grid.dmu**2) / s.T  # lines along mu: (n_theta, n_mu-1)
@@ -249,6 +369,8 @@ def make_step(
     body so that the wake is absorbed before it reaches the outer boundary; the circulation it
     removes, ∫σ ω dA dt, is added to the circulation carried out of the grid, which by
     Kelvin's theorem sets the circulation around the outer boundary (``make_poisson``).
+    ``step`` keeps ψ_r of the state it returned last and reuses it when that state comes back
+    (the arrays of a :class:`FlowState` are not to be modified in place).
     """
     if not nu > 0.0:
         raise ValueError(f"nu must be positive, got {nu}")
@@ -262,8 +384,11 @@ def make_step(
     r_s = 0.5 * radius[-1]
     ramp = np.clip((radius - r_s) / (radius[-1] - r_s), 0.0, None) ** 2
     sigma = (sponge * ramp[1:-1])[:, None]  # interior rows
-    area = grid.S[1:-1] * grid.dmu * grid.dtheta
-    lam_scale = np.array([1.0 / grid.dmu, 1.0 / grid.dtheta])
+    sigma_area = (sigma * grid.S[1:-1] * (grid.dmu * grid.dtheta)).ravel()
+    kernel = _Kernel(grid, nu, sigma)
+    # (psi, psi_r) of the last state this step produced, one tuple so that a step shared
+    # between threads never pairs one state's psi with another's psi_r
+    last: list = [(None, None)]
 
     def adi(level: int) -> tuple:
         if level not in factors:
@@ -272,9 +397,12 @@ def make_step(
 
     def step(state: FlowState) -> FlowState:
         t, omega, frame = state.t, state.omega, state.frame
-        psi_rel = state.psi - frame.stream_function(grid.z)
-        u_mu, u_th = contravariant_velocity(grid, psi_rel)
-        rate = float(np.max(np.abs(u_mu) * lam_scale[0] + np.abs(u_th) * lam_scale[1]))
+        cached_psi, cached_rel = last[0]
+        if cached_psi is state.psi:
+            psi_rel = cached_rel
+        else:
+            psi_rel = state.psi - kernel.frame_stream(frame)
+        conv, rhs, rate = _explicit_terms(kernel, omega, psi_rel)
         if not math.isfinite(rate):
             raise CFDError("non-finite velocity field", t)
         cfl_now = rate * state.dt
@@ -296,29 +424,37 @@ def make_step(
         dt = dt_max * 2.0 ** (-level / 4.0)
         f_mu, f_th = adi(level)
 
-        conv = convection(grid, omega, u_mu, u_th)
+        # rhs = dt [nu lap(omega) - sigma omega + (1 + r/2) N^n - (r/2) N^{n-1}]
         if state.convection is None:
-            explicit = conv
+            rhs += conv
         else:
             r = dt / state.dt
-            explicit = (1.0 + 0.5 * r) * conv - 0.5 * r * state.convection
-        damp = sigma * omega[1:-1]
-        rhs = dt * (nu * laplacian(grid, omega) + explicit - damp)
+            rhs += (1.0 + 0.5 * r) * conv
+            rhs -= (0.5 * r) * state.convection
+        rhs *= dt
         delta = solve_cyclic(f_th, rhs)
         delta = solve_lines(f_mu, np.ascontiguousarray(delta.T)).T
         new = omega.copy()
         new[1:-1] += delta
-        if not np.isfinite(new[1:-1]).all():
+        if not math.isfinite(float(delta.sum())):
             raise CFDError("non-finite vorticity (blow-up); lower cfl or refine the grid", t)
-        # circulation leaving through mu_max: (u_r . n - nu d/dn) omega ds
+        # circulation leaving through mu_max: (u_r . n - nu d/dn) omega ds, and that the
+        # sponge removes, sigma omega dA
         w_out = omega[-1]
-        flux = (np.roll(psi_rel[-1], -1) - np.roll(psi_rel[-1], 1)) * (0.5 / grid.dtheta) * w_out
+        row = psi_rel[-1]
+        dpsi = np.empty_like(row)
+        dpsi[1:-1] = row[2:] - row[:-2]
+        dpsi[0] = row[1] - row[-1]
+        dpsi[-1] = row[0] - row[-2]
+        flux = dpsi * (0.5 / grid.dtheta) * w_out
         flux -= nu * (w_out - omega[-2]) / grid.dmu
-        gamma_out = state.circulation_out + dt * (
-            float(flux.sum()) * grid.dtheta + float((damp * area).sum())
-        )
+        damp = float(np.dot(omega[1:-1].ravel(), sigma_area))
+        gamma_out = state.circulation_out + dt * (float(flux.sum()) * grid.dtheta + damp)
         frame_new = motion.state(t + dt)
-        psi, _, c = _solve_flow(grid, poisson, new, frame_new, far_field, wall, gamma_out)
+        psi, psi_rel_new, c = _solve_flow(
+            grid, poisson, new, frame_new, far_field, wall, gamma_out, kernel.frame_stream
+        )
+        last[0] = (psi, psi_rel_new)
         return FlowState(
             t=t + dt,
             omega=new,

@@ -4,7 +4,10 @@ r"""Validation cases of the solver against published values (aerodynamics.md §2
 * ``cylinder-re100`` (shedding): St in 0.160–0.168, mean C_D in 1.30–1.40, lift amplitude C_L′
   in 0.30–0.36;
 * ``ellipse-translation``: C_L, C_D averaged over chords 2–5 of travel at α = 15°…75°, within
-  25 % of 1.2 sin 2α and 1.4 − cos 2α (Wang, Birch & Dickinson 2004);
+  25 % of 1.2 sin 2α and 1.4 − cos 2α (Wang, Birch & Dickinson 2004), at Re 100, the middle of
+  the range Re ≈ 75–115 of the computations that fit was made from (the reference accepts
+  Re 75–1000, but the fit's drag at small α, 1.4 − cos 2α → 0.4, is a skin friction, which
+  falls as Re^−1/2: at Re 200 the same section has 30 % less drag at 15°);
 * ``convergence``: cycle-mean forces of a hovering stroke change < 2 % from the default to a
   finer grid and step.
 
@@ -24,6 +27,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ._analysis import recirculation_length, shedding_statistics, window_mean
+from ._forces import surface_loads
 from ._grid import EllipticGrid, circle_grid, ellipse_grid
 from ._motion import RigidMotion, hovering, translation
 from ._simulate import FlowResult, SolverOptions, simulate
@@ -43,6 +47,7 @@ class Check:
     low: float
     high: float
     reference: str
+    reason: str = ""
 
     @property
     def passed(self) -> bool:
@@ -83,13 +88,16 @@ class ValidationResult:
         """Return the result as a plain-text table (quantity, ours, reference, pass)."""
         rows = [("quantity", "ours", "reference", "pass")]
         for c in self.checks:
-            rows.append((c.quantity, f"{c.value:.4g}", c.reference, "yes" if c.passed else "NO"))
+            rows.append((c.quantity, f"{c.value:.4g}", c.reference, "yes" if c.passed else "FAIL"))
         w = [max(len(r[i]) for r in rows) for i in range(4)]
         lines = [f"{self.case}  ({self.elapsed:.0f} s)"]
         for k, r in enumerate(rows):
-            lines.append("  ".join(s.ljust(w[i]) for i, s in enumerate(r)))
+            lines.append("  ".join(s.ljust(w[i]) for i, s in enumerate(r)).rstrip())
             if k == 0:
                 lines.append("  ".join("-" * x for x in w))
+        for c in self.checks:
+            if not c.passed and c.reason:
+                lines.append(f"  {c.quantity} FAIL: {c.reason}")
         return "\n".join(lines)
 
     def __repr__(self) -> str:
@@ -149,36 +157,83 @@ def cylinder_re100(grid: EllipticGrid | None = None, t_end: float = 150.0) -> tu
 def ellipse_translation(
     grid: EllipticGrid | None = None,
     alphas_deg: tuple = (15.0, 30.0, 45.0, 60.0, 75.0),
-    reynolds: float = 200.0,
+    reynolds: float = 100.0,
     travel: tuple = (2.0, 5.0),
 ) -> tuple:
-    """Thin ellipse started impulsively at angle of attack α; C_L, C_D over chords 2–5."""
+    """Thin ellipse started impulsively at angle of attack α; C_L, C_D over chords 2–5.
+
+    The Reynolds number is 100, the middle of Re ≈ 75–115 of the 2D computations behind the
+    fit C_L = 1.2 sin 2α, C_D = 1.4 − cos 2α (Wang, Birch & Dickinson 2004): at small α the
+    drag is mostly skin friction, ∝ Re^−1/2, so the fit holds only near the Reynolds number it
+    was made at. The values also hold the pressure and shear parts of C_L and C_D, and a failed
+    check says which part is off.
+    """
     grid = ellipse_grid() if grid is None else grid
-    cls, cds, results = [], [], []
+    nu = 1.0 / reynolds
+    cls, cds, parts, results = [], [], [], []
     for a in alphas_deg:
         al = math.radians(a)
+        samples: list = []
+
+        def split(s, samples=samples):
+            if s.steps % 5 == 0 or s.t >= travel[1] - 1e-12:  # as simulate records
+                loads = surface_loads(grid, s.omega, s.frame, nu)
+                rot = complex(math.cos(s.frame.angle), math.sin(s.frame.angle))
+                samples.append((s.t, loads.pressure_force * rot, loads.viscous_force * rot))
+
         res = simulate(
             grid,
             translation(speed=1.0, alpha=al),
-            1.0 / reynolds,
+            nu,
             travel[1],
             options=SolverOptions(record_every=5),
+            callback=split,
         )
+        q = 0.5 * grid.chord
         c = res.coefficients(1.0, grid.chord)
         cls.append(window_mean(c["t"], c["cy"], *travel))
         cds.append(window_mean(c["t"], c["cx"], *travel))
+        ts = np.array([x[0] for x in samples])
+        fp = np.array([x[1] for x in samples]) / q
+        fv = np.array([x[2] for x in samples]) / q
+        parts.append(
+            {
+                "cd_pressure": window_mean(ts, fp.real, *travel),
+                "cd_shear": window_mean(ts, fv.real, *travel),
+                "cl_pressure": window_mean(ts, fp.imag, *travel),
+                "cl_shear": window_mean(ts, fv.imag, *travel),
+            }
+        )
         results.append(res)
     checks = []
-    for a, cl, cd in zip(alphas_deg, cls, cds):
+    for a, cl, cd, part in zip(alphas_deg, cls, cds, parts):
         fl, fd = 1.2 * math.sin(math.radians(2 * a)), 1.4 - math.cos(math.radians(2 * a))
-        checks.append(_range(cl, 0.75 * fl, 1.25 * fl, f"C_L {a:g} deg", f"{fl:.3f} +-25%"))
-        checks.append(_range(cd, 0.75 * fd, 1.25 * fd, f"C_D {a:g} deg", f"{fd:.3f} +-25%"))
+        for name, ours, fit, key in (("C_L", cl, fl, "cl"), ("C_D", cd, fd, "cd")):
+            reason = (
+                f"{100 * (ours / fit - 1):+.0f} % of the fit; pressure part "
+                f"{part[key + '_pressure']:.3f}, shear part {part[key + '_shear']:.3f} "
+                f"at Re {reynolds:g} (grid and step convergence: docs/cfd.rst)"
+            )
+            checks.append(
+                Check(
+                    f"{name} {a:g} deg",
+                    float(ours),
+                    0.75 * fit,
+                    1.25 * fit,
+                    f"{fit:.3f} +-25%",
+                    reason,
+                )
+            )
     values = {
         "alpha_deg": list(alphas_deg),
         "cl": cls,
         "cd": cds,
         "cl_fit": [1.2 * math.sin(math.radians(2 * a)) for a in alphas_deg],
         "cd_fit": [1.4 - math.cos(math.radians(2 * a)) for a in alphas_deg],
+        **{
+            k: [p[k] for p in parts]
+            for k in ("cd_pressure", "cd_shear", "cl_pressure", "cl_shear")
+        },
         "reynolds": reynolds,
         "thickness": grid.thickness_ratio,
     }
@@ -344,7 +399,7 @@ def validate(case: str, *, json: str | None = None, figure: str | None = None, v
     -----
     Accepted ranges (aerodynamics.md §2): cylinder Re 40 C_D 1.50–1.62, L/D 2.1–2.35;
     cylinder Re 100 St 0.160–0.168, mean C_D 1.30–1.40, C_L′ 0.30–0.36; thin ellipse at
-    Re 200, α = 15°–75°: C_L, C_D over chords 2–5 within 25 % of 1.2 sin 2α and 1.4 − cos 2α;
+    Re 100, α = 15°–75°: C_L, C_D over chords 2–5 within 25 % of 1.2 sin 2α and 1.4 − cos 2α;
     hovering stroke: cycle-mean forces change < 2 % from the default to a finer grid and step.
     """
     if case == "all":

@@ -47,8 +47,11 @@ def test_lift_state_matrix_is_monodromy():
     sys = plant()
     L = lift(sys, samples=3)
     np.testing.assert_allclose(L.A, pf.monodromy(sys), atol=1e-12)
-    nu = np.sort_complex(np.linalg.eigvals(L.A))
-    np.testing.assert_allclose(nu, np.sort_complex(pf.floquet(sys).multipliers), atol=1e-12)
+    def by_imag(v):  # a conjugate pair: sort_complex would order by real parts equal to 1e-17
+        return v[np.argsort(v.imag)]
+
+    nu = by_imag(np.linalg.eigvals(L.A))
+    np.testing.assert_allclose(nu, by_imag(pf.floquet(sys).multipliers), atol=1e-12)
 
 
 def test_lift_of_lti_is_lifted_zoh_discretisation():

@@ -226,6 +226,7 @@ def transition_leaves(
     out_t = [edges[0]]
     out_f = []
     h_next = np.inf
+    rejected = False  # no growth right after a rejection (Hairer, Nørsett & Wanner, §II.4)
     for a0, b0 in zip(edges[:-1], edges[1:]):
         t = a0
         while t < b0:
@@ -250,6 +251,9 @@ def transition_leaves(
                 out_f.append(Phi)
                 t = t_end
                 h_next = h * factor if measure > 1e-3 * resolution else h * 2.5
+                if rejected:
+                    h_next = min(h_next, h)
+                rejected = False
                 if len(out_f) > max_leaves:
                     raise TransitionError(
                         f"more than {max_leaves} intervals needed on [{a0:.6g}, {b0:.6g}]; "
@@ -266,7 +270,9 @@ def transition_leaves(
                     f"{resolution:.3g}); pass the times where A(t) jumps as breakpoints, or "
                     "loosen tol"
                 )
-            h_next = h * factor
+            # an under-resolved feature converges far slower than h**order: halve at least
+            h_next = h * min(factor, 0.5)
+            rejected = True
     return np.asarray(out_t), np.asarray(out_f)
 
 

@@ -17,3 +17,23 @@ def test_insects_lists_the_builtins(capsys):
 def test_no_command_prints_help(capsys):
     assert main([]) == 2
     assert "insects" in capsys.readouterr().out
+
+
+def test_analyze_writes_the_outputs(tmp_path, capsys):
+    out = tmp_path / "df"
+    assert main(["analyze", "dronefly", "--out", str(out), "--cases", "c", "--no-figures",
+                 "--quiet"]) == 0
+    text = capsys.readouterr().out
+    assert "oscillatory" in text and "report:" in text
+    s = json.loads((out / "summary.json").read_text())
+    assert s["insect"] == "dronefly" and s["trim"]["residual"] <= 1e-10
+    assert list(s["disturbances"]) == ["c"]
+    assert (out / "report.md").exists() and (out / "orbit.npz").exists()
+    assert not list(out.glob("*.png"))
+
+
+def test_analyze_without_nearest_hover_fails_plainly(capsys):
+    # the quasi-steady hawkmoth cannot carry its weight with the measured stroke (§8)
+    assert main(["analyze", "hawkmoth", "--no-nearest", "--cases", "", "--no-bode",
+                 "--no-figures", "--quiet", "--out", "/dev/null/never"]) == 2
+    assert "carries at most" in capsys.readouterr().out

@@ -50,6 +50,7 @@ def _insects(args: argparse.Namespace) -> int:
 def _analyze(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from ..cfd import CFDError
     from ._analyze import analyze
     from ._trim import TrimError
 
@@ -58,7 +59,7 @@ def _analyze(args: argparse.Namespace) -> int:
         an = analyze(args.insect, aero=args.aero, nearest=not args.no_nearest,
                      disturbances=cases, bode=not args.no_bode,
                      progress=None if args.quiet else (lambda m: print(f"... {m}", flush=True)))
-    except TrimError as exc:
+    except (TrimError, CFDError) as exc:  # no hover, or a flow that does not become periodic
         print(f"error: {exc}")
         return 2
     name = Path(str(args.insect)).stem if str(args.insect).endswith(".toml") else args.insect

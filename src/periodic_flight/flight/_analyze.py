@@ -74,6 +74,22 @@ def paper_results(insect: str) -> dict:
     return out
 
 
+class Stopwatch:
+    """Wall time of consecutive stages: ``lap(name)`` ends one; ``timing()`` adds the total."""
+
+    def __init__(self):
+        self._start = self._clock = time.perf_counter()
+        self._laps = {}
+
+    def lap(self, name: str) -> None:
+        now = time.perf_counter()
+        self._laps[name] = now - self._clock
+        self._clock = now
+
+    def timing(self) -> MappingProxyType:
+        return MappingProxyType({**self._laps, "total": time.perf_counter() - self._start})
+
+
 def _make_aero(aero):
     from ..aero import AeroModel, QuasiSteady
 
@@ -256,10 +272,9 @@ class FlightAnalysis:
                 paths[stem] = out / f"{stem}.png"
                 fig.savefig(paths[stem], dpi=110)
                 plt.close(fig)
-        timing = dict(self.timing_s)
-        timing["figures"] = time.perf_counter() - start
-        timing["total"] = timing.get("total", 0.0) + timing["figures"]
-        object.__setattr__(self, "timing_s", MappingProxyType(timing))
+        summary = self.summary()  # the written one also times the figures
+        summary["timing_s"]["figures"] = time.perf_counter() - start
+        summary["timing_s"]["total"] += summary["timing_s"]["figures"]
         tr = self.trim
         paths["orbit.npz"] = out / "orbit.npz"
         np.savez(paths["orbit.npz"], t=np.asarray(tr.timepts), states=np.asarray(tr.states),
@@ -270,7 +285,7 @@ class FlightAnalysis:
                  params=np.array([tr.params[k] for k in sorted(tr.params)]),
                  param_names=np.array(sorted(tr.params)))
         paths["summary.json"] = out / "summary.json"
-        paths["summary.json"].write_text(json.dumps(self.summary(), indent=2) + "\n",
+        paths["summary.json"].write_text(json.dumps(summary, indent=2) + "\n",
                                          encoding="utf-8")
         paths["report.md"] = out / "report.md"
         paths["report.md"].write_text(self.report(), encoding="utf-8")
@@ -432,15 +447,7 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
     from ._trim import trim
 
     say = progress or (lambda msg: None)
-    timing = {}
-    start = clock = time.perf_counter()
-
-    def lap(name):
-        nonlocal clock
-        now = time.perf_counter()
-        timing[name] = now - clock
-        clock = now
-
+    watch = Stopwatch()
     if isinstance(insect, FlightModel):
         model = insect
         aero_name = _aero_name(model.aero)
@@ -456,7 +463,7 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
     if hover is None:
         say(f"{data.name}: trim ({aero_name})")
         hover = trim(model, nearest=nearest)
-    lap("trim")
+    watch.lap("trim")
     say(f"{data.name}: LTP model and Floquet analysis")
     sys = linearize(model, hover)
     from ._averaged import averaged_model
@@ -464,7 +471,7 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
     avg = averaged_model(model, hover)
     stab = stability_analysis(model, hover, sys=sys, averaged=avg)
     cmean = average(sys)
-    lap("linear_models")
+    watch.lap("linear_models")
     responses = {}
     if disturbances:
         from ._disturbance import disturbance_responses
@@ -472,18 +479,17 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
         say(f"{data.name}: disturbance simulations {tuple(disturbances)}")
         responses = disturbance_responses(model, hover, cases=tuple(disturbances), sys=sys,
                                           averaged=avg, cycle_mean=cmean)
-        lap("disturbances")
+        watch.lap("disturbances")
     bode_info, bode_data = {}, None
     if bode:
         say(f"{data.name}: Bode comparison")
         bode_data = _bode_data(sys, avg, _bode_omega())
         bode_info = _bode_summary(bode_data)
-        lap("bode")
-    timing["total"] = time.perf_counter() - start
+        watch.lap("bode")
     return FlightAnalysis(insect=data, aero=aero_name, model=model, trim=hover, sys=sys,
                           averaged=avg, cycle_mean=cmean, stability=stab,
                           disturbances=MappingProxyType(responses),
-                          bode=MappingProxyType(bode_info), timing_s=MappingProxyType(timing),
+                          bode=MappingProxyType(bode_info), timing_s=watch.timing(),
                           _bode=bode_data)
 
 

@@ -65,7 +65,7 @@ def _analyze(args: argparse.Namespace) -> int:
     name = Path(str(args.insect)).stem if str(args.insect).endswith(".toml") else args.insect
     out = Path(args.out) if args.out else Path("out") / "analyze" / name
     paths = an.write(out, figures=not args.no_figures)
-    s = an.summary()
+    s = json.loads(paths["summary.json"].read_text(encoding="utf-8"))
     print(f"{an.insect.name} ({an.aero}): {an.hover_note}")
     t = s["trim"]
     print(f"  trim: alpha_d {t['alpha_d_deg']:.2f} deg, alpha_u {t['alpha_u_deg']:.2f} deg, "

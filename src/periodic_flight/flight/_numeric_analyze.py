@@ -17,7 +17,6 @@ model at every step; they are not run here (``disturbances`` stays empty in the 
 
 from __future__ import annotations
 
-import time
 from types import MappingProxyType
 
 __all__ = ["analyze_numeric"]
@@ -70,7 +69,7 @@ def analyze_numeric(insect, aero=None, *, base=None, hover=None, delta=0.01,
     """
     from ..aero import AeroModel
     from ..ltp import average
-    from ._analyze import FlightAnalysis, _bode_data, _bode_omega, _bode_summary
+    from ._analyze import FlightAnalysis, Stopwatch, _bode_data, _bode_omega, _bode_summary
     from ._defect_trim import trim_numeric
     from ._eom import FlightModel
     from ._insect import Insect, load_insect
@@ -79,14 +78,7 @@ def analyze_numeric(insect, aero=None, *, base=None, hover=None, delta=0.01,
     from ._stability import stability_analysis
 
     say = progress or (lambda msg: None)
-    timing = {}
-    start = clock = time.perf_counter()
-
-    def lap(name):
-        nonlocal clock
-        now = time.perf_counter()
-        timing[name] = now - clock
-        clock = now
+    watch = Stopwatch()
 
     if isinstance(insect, FlightModel):
         model = insect
@@ -104,7 +96,7 @@ def analyze_numeric(insect, aero=None, *, base=None, hover=None, delta=0.01,
         options = dict(trim_options or {})
         options.setdefault("samples", n)
         hover = trim_numeric(model, base=base, tol=tol, progress=progress, **options)
-    lap("trim")
+    watch.lap("trim")
     say(f"{data.name}: ±Δ runs, LTP model and Floquet analysis")
     tab = tabulated_model(model, hover, delta=delta, samples=n, executor=executor)
     tab_model = FlightModel(data, tab, gravity=model.gravity)
@@ -114,15 +106,14 @@ def analyze_numeric(insect, aero=None, *, base=None, hover=None, delta=0.01,
                                  executor=executor)
     stab = stability_analysis(tab_model, hover, sys=sys, averaged=avg)
     cmean = average(sys)
-    lap("linear_models")
+    watch.lap("linear_models")
     bode_info, bode_data = {}, None
     if bode:
         say(f"{data.name}: Bode comparison")
         bode_data = _bode_data(sys, avg, _bode_omega())
         bode_info = _bode_summary(bode_data)
-        lap("bode")
-    timing["total"] = time.perf_counter() - start
+        watch.lap("bode")
     return FlightAnalysis(insect=data, aero=name, model=tab_model, trim=hover, sys=sys,
                           averaged=avg, cycle_mean=cmean, stability=stab,
                           disturbances=MappingProxyType({}), bode=MappingProxyType(bode_info),
-                          timing_s=MappingProxyType(timing), _bode=bode_data)
+                          timing_s=watch.timing(), _bode=bode_data)

@@ -57,3 +57,34 @@ def test_plot_returns_figure(dronefly_trim):
         assert len(fig.axes) == 8 and fig.axes[0].lines
     finally:
         plt.close(fig)
+
+
+_ANGLES = ("alpha_d", "alpha_u", "phi_bar")
+
+
+@pytest.mark.parametrize("d_alpha, d_phi, dx", [(+8.0, +2.0, 0.0), (-6.0, -2.0, 0.02),
+                                                 (+15.0, 0.0, -0.02)])
+def test_robust_from_perturbed_guesses(dronefly_model, dronefly_hover, d_alpha, d_phi, dx):
+    """The same root from guesses degrees away (angles and x(0) perturbed)."""
+    p = dronefly_hover.params
+    guess = {"alpha_d": p["alpha_d"] + math.radians(d_alpha),
+             "alpha_u": p["alpha_u"] - math.radians(0.5 * d_alpha),
+             "phi_bar": p["phi_bar"] + math.radians(d_phi)}
+    r = trim(dronefly_model, params=guess, x0=np.asarray(dronefly_hover.x0) + dx)
+    assert r.residual <= 1e-10
+    for k in _ANGLES:
+        assert r.params_deg[k] == pytest.approx(dronefly_hover.params_deg[k], abs=1e-6)
+
+
+def test_multiple_shooting_and_bounded_paths_agree(dronefly_model, dronefly_hover):
+    """Multiple shooting, and the bounded (ipopt, then Newton) path, find the same hover."""
+    multi = trim(dronefly_model, method="multiple")
+    box = {"alpha_d": (math.radians(5), math.radians(70)),
+           "alpha_u": (math.radians(5), math.radians(70)),
+           "phi_bar": (-math.radians(30), math.radians(30))}
+    bounded = trim(dronefly_model, bounds=box)
+    for r in (multi, bounded):
+        assert r.residual <= 1e-10
+        for k in _ANGLES:
+            assert r.params_deg[k] == pytest.approx(dronefly_hover.params_deg[k], abs=1e-6)
+        np.testing.assert_allclose(r.x0, dronefly_hover.x0, atol=1e-8)

@@ -84,3 +84,21 @@ def test_paper_results():
 def test_unknown_aero_model():
     with pytest.raises(ValueError, match="aero="):
         analyze("dronefly", aero="vortex-lattice")
+
+
+def test_numeric_models_go_to_the_numeric_pipeline(dronefly_model, monkeypatch):
+    """`aero="cfd"` is the section flow solver; a non-symbolic model is analysed by
+    analyze_numeric (defect-correction trim, ±Δ runs), not by the CasADi trim."""
+    import dataclasses
+
+    import periodic_flight.flight._numeric_analyze as na
+    from periodic_flight.cfd import SectionCFD
+    from periodic_flight.flight._analyze import _make_aero
+
+    cfd = _make_aero("cfd")
+    assert isinstance(cfd, SectionCFD) and not cfd.symbolic
+    seen = {}
+    monkeypatch.setattr(na, "analyze_numeric",
+                        lambda model, **kw: seen.setdefault("model", model))
+    model = dataclasses.replace(dronefly_model, aero=cfd)
+    assert analyze(model) is model and seen["model"].aero is cfd

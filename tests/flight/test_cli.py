@@ -37,3 +37,24 @@ def test_analyze_without_nearest_hover_fails_plainly(capsys):
     assert main(["analyze", "hawkmoth", "--no-nearest", "--cases", "", "--no-bode",
                  "--no-figures", "--quiet", "--out", "/dev/null/never"]) == 2
     assert "carries at most" in capsys.readouterr().out
+
+
+def test_analyze_a_users_own_insect(tmp_path, capsys):
+    """The tutorial's route: a copy of a built-in file, edited, analysed by path."""
+    from importlib import resources
+
+    src = resources.files("periodic_flight.flight").joinpath("data", "insects", "dronefly.toml")
+    text = src.read_text(encoding="utf-8")
+    text = text.replace('name = "dronefly"', 'name = "heavyfly"', 1)
+    text = text.replace('mass = { value = 87.76e-6, unit = "kg"',
+                        'mass = { value = 92.0, unit = "mg"')
+    path = tmp_path / "heavyfly.toml"
+    path.write_text(text, encoding="utf-8")
+    out = tmp_path / "out"
+    assert main(["analyze", str(path), "--out", str(out), "--cases", "", "--no-bode",
+                 "--no-figures", "--quiet"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["insect"] == "heavyfly" and s["trim"]["residual"] <= 1e-10
+    # a heavier body needs more lift: larger angles of attack than the dronefly's 19.7°
+    assert s["trim"]["alpha_d_deg"] > 19.8
+    assert "No published results" in (out / "report.md").read_text()

@@ -13,6 +13,8 @@ from ._cache import SOLVER_VERSION as SOLVER_VERSION
 from ._cache import CacheWarning as CacheWarning
 from ._cache import RunCache as RunCache
 from ._cache import default_cache_dir as default_cache_dir
+from ._coupled import CoupledSection as CoupledSection
+from ._coupled import DrivenSectionMotion as DrivenSectionMotion
 from ._errors import CFDError as CFDError
 from ._errors import GridResolutionError as GridResolutionError
 from ._forces import SurfaceLoads as SurfaceLoads

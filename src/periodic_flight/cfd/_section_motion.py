@@ -35,6 +35,7 @@ wing share it), time c_s/U_s, kinematic viscosity 1/Re with Re = U_s c_s/ν.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -121,6 +122,7 @@ def strip_geometry(wing: WingMotion, chord: str = "mean") -> StripGeometry:
                          couple_factor=couple, center_of_force=float(r_f))
 
 
+@functools.lru_cache(maxsize=16)  # WingMotion hashes by identity (eq=False)
 def _frames_function(wing: WingMotion) -> ca.Function:
     t = ca.SX.sym("t")
     R = ca.SX(wing.rotation(t))

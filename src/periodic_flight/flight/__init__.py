@@ -11,6 +11,9 @@ from ._analyze import paper_results as paper_results
 from ._averaged import AveragedDerivatives as AveragedDerivatives
 from ._averaged import averaged_derivatives as averaged_derivatives
 from ._averaged import averaged_model as averaged_model
+from ._coupled import CoupledResult as CoupledResult
+from ._coupled import coupled_simulation as coupled_simulation
+from ._coupled import make_simulator as make_simulator
 from ._defect_trim import NumericTrimResult as NumericTrimResult
 from ._defect_trim import trim_numeric as trim_numeric
 from ._disturbance import DisturbanceResponse as DisturbanceResponse

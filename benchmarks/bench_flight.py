@@ -162,6 +162,31 @@ def run(repeat: int = 2) -> list[dict]:
     rows.append(dict(
         name="trim angles (deg)", value=angles["alpha_d"], unit="deg", baseline=None,
         ratio=None, note=", ".join(f"{k} {v:.8f}" for k, v in angles.items())))
+    rows += analyze_command()
+    return rows
+
+
+def analyze_command(insects=("dronefly", "hawkmoth")) -> list[dict]:
+    """The whole ``periodic-flight analyze`` (disturbances, Bode, figures, files) per insect."""
+    import tempfile
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from periodic_flight.flight import analyze
+
+    rows = []
+    for name in insects:
+        t0 = time.perf_counter()
+        an = analyze(name)
+        with tempfile.TemporaryDirectory() as out:
+            an.write(out)
+        total = time.perf_counter() - t0
+        stages = ", ".join(f"{k} {v:.1f}" for k, v in an.timing_s.items() if k != "total")
+        rows.append(dict(
+            name=f"analyze {name} (everything, figures and files)", value=total, unit="s",
+            baseline=60.0, ratio=60.0 / total,
+            note=f"target ≤ 60 s (ratio = 60 s / ours); {stages} s; {an.hover_note}"))
     return rows
 
 

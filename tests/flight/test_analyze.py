@@ -52,7 +52,8 @@ def test_bode_summary(analysis):
     b = analysis.summary()["bode"]
     assert b["input"] == "dphi_bar" and b["outputs"] == ["u", "q"]
     for g in b["gap_db"].values():
-        assert np.isfinite(g["max_abs_db"]) and g["at_omega"] <= np.pi
+        # the dronefly's averaged model is close to the LTP fundamental (measured 0.2 dB)
+        assert 0 <= g["max_abs_db"] < 1.0 and g["at_omega"] <= np.pi
     # the dronefly's body hardly oscillates within a wingbeat (0.4° of pitch): its sidebands
     # stay far below the fundamental, and the averaged model is close to it at low frequency
     assert all(g["max_sideband_over_peak_fundamental_db"] < -20 for g in b["gap_db"].values())
@@ -81,6 +82,13 @@ def test_paper_results():
     assert paper_results("no-such-insect") == {}
 
 
+def test_results_are_read_only(analysis):
+    with pytest.raises(TypeError):
+        analysis.bode["gap_db"]["u"]["max_abs_db"] = 0.0
+    with pytest.raises(ValueError):
+        analysis.disturbances["c"].nonlinear[0, 0] = 1.0
+
+
 def test_unknown_aero_model():
     with pytest.raises(ValueError, match="aero="):
         analyze("dronefly", aero="vortex-lattice")
@@ -97,8 +105,24 @@ def test_numeric_models_go_to_the_numeric_pipeline(dronefly_model, monkeypatch):
 
     cfd = _make_aero("cfd")
     assert isinstance(cfd, SectionCFD) and not cfd.symbolic
+    @dataclasses.dataclass(frozen=True)
+    class Fake:
+        aero: str = "SectionCFD"
+        notes: tuple = ()
+
     seen = {}
-    monkeypatch.setattr(na, "analyze_numeric",
-                        lambda model, **kw: seen.setdefault("model", model))
+
+    def fake(model, **kw):
+        seen.update(kw, model=model)
+        return Fake()
+
+    monkeypatch.setattr(na, "analyze_numeric", fake)
     model = dataclasses.replace(dronefly_model, aero=cfd)
-    assert analyze(model) is model and seen["model"].aero is cfd
+    an = analyze(model, bode=False)
+    assert seen["model"].aero is cfd and seen["bode"] is False
+    # named as on the command line, and what it cannot do is said, not dropped silently
+    assert an.aero == "cfd"
+    assert any("disturbance cases" in n for n in an.notes)
+    assert any("nearest hover" in n for n in an.notes)
+    with pytest.raises(ValueError, match="case="):
+        analyze(model, disturbances="gusty")

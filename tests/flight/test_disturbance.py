@@ -8,13 +8,16 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import periodic_flight as pf
+from periodic_flight.aero import QuasiSteady
 from periodic_flight.flight import (
     DisturbanceResponse,
+    FlightModel,
     NearestHover,
     averaged_model,
     disturbance_response,
     disturbance_responses,
     linearize,
+    load_insect,
 )
 from periodic_flight.flight._disturbance import default_horizon
 
@@ -140,14 +143,22 @@ def test_simulate_hook_is_used(dronefly_model, dronefly_hover, linear):
                            value=phi, change=0.0, fold_change=0.0, max_weight_fraction=None,
                            time_s=0.0)
     plain = disturbance_response(dronefly_model, nearest, "pitch", **kw)
-    assert len(calls) == 1
-    np.testing.assert_allclose(calls[0], dronefly_hover.x0 + [0, 0, 0, 0.2], rtol=1e-14)
+    # one call for the reference orbit x₀(t) (from the same simulation), one for the case
+    assert len(calls) == 2
+    np.testing.assert_allclose(calls[0], dronefly_hover.x0, rtol=1e-14)
+    np.testing.assert_allclose(calls[1], dronefly_hover.x0 + [0, 0, 0, 0.2], rtol=1e-14)
     assert hooked.simulated_by == "simulate" and plain.simulated_by == "cvodes"
     assert hooked.hover == "standard trim"
     assert plain.hover == nearest.describe() and "nearest hover" in repr(plain)
     assert plain.to_dict()["hover"] == nearest.describe()
     np.testing.assert_allclose(hooked.nonlinear, plain.nonlinear, atol=1e-6)
     assert not np.array_equal(hooked.nonlinear, plain.nonlinear)
+
+
+def test_model_and_trim_must_match(dronefly_hover):
+    hawk = FlightModel(load_insect("hawkmoth"), QuasiSteady())
+    with pytest.raises(ValueError, match="trim: a hover of 'dronefly'"):
+        disturbance_response(hawk, dronefly_hover, "gust")
 
 
 def test_bad_arguments(dronefly_model, dronefly_hover, linear):

@@ -201,7 +201,10 @@ def test_tabulate_method_and_executor_are_used(insect, smooth):
             return direct
 
     aero = WithTabulate(SMOOTH_STANDIN)
-    assert tabulated_model(FlightModel(insect, aero), tr, samples=32) is direct
+    tab = tabulated_model(FlightModel(insect, aero), tr, samples=32)
+    assert tab.interpolation == "bspline"  # as asked, whatever the model's tabulate used
+    np.testing.assert_array_equal(tab.derivatives, direct.derivatives)
+    np.testing.assert_array_equal(tab.orbit_loads, direct.orbit_loads)
     U, T = numeric.scales.velocity, numeric.scales.time
     assert aero.seen[:2] == (32, (32, 4))
     assert aero.seen[2] == pytest.approx((0.01 * U, 0.01 * U, 0.01 / T))

@@ -235,6 +235,9 @@ class SectionLoads:
     reynolds: float
     geometry: StripGeometry
 
+    def __post_init__(self):
+        _freeze(self, ("phase", "loads", "changes"))
+
     def __repr__(self) -> str:
         x, z, m = self.mean
         return (f"SectionLoads({self.phase.size} samples, mean X_A={x:.4g} N, Z_A={z:.4g} N, "
@@ -287,6 +290,17 @@ class MeanDerivatives:
     derivatives: np.ndarray
     delta: np.ndarray
     cycles: np.ndarray
+
+    def __post_init__(self):
+        _freeze(self, ("mean_loads", "derivatives", "delta", "cycles"))
+
+
+def _freeze(obj, names) -> None:
+    """Read-only copies of a frozen dataclass's array fields."""
+    for name in names:
+        a = np.array(getattr(obj, name))
+        a.setflags(write=False)
+        object.__setattr__(obj, name, a)
 
 
 # -- the adapter --------------------------------------------------------------------------------

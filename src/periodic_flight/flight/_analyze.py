@@ -19,6 +19,7 @@ Pipeline (model reference §8–§12):
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import time
@@ -145,6 +146,8 @@ class FlightAnalysis:
         fundamental, per output); empty if not run.
     timing_s : Mapping[str, float]
         Wall time of each stage.
+    notes : tuple of str
+        What was not run, or run differently, and why (repeated in the summary and report).
     """
 
     insect: object
@@ -159,6 +162,11 @@ class FlightAnalysis:
     bode: Mapping = field(repr=False)
     timing_s: Mapping = field(repr=False)
     _bode: object = field(default=None, repr=False)
+    notes: tuple = ()
+
+    def __post_init__(self):
+        object.__setattr__(self, "bode", _deep_freeze(self.bode))
+        object.__setattr__(self, "notes", tuple(self.notes))
 
     # ---- what was changed ----------------------------------------------------------------
     @property
@@ -231,7 +239,8 @@ class FlightAnalysis:
             "mode_structure": {k: list(st.structure(k)) for k in ("floquet", "averaged",
                                                                   "cycle_mean")},
             "disturbances": {k: r.to_dict() for k, r in self.disturbances.items()},
-            "bode": dict(self.bode),
+            "bode": _thaw(self.bode),
+            "notes": list(self.notes),
             "timing_s": {k: float(v) for k, v in self.timing_s.items()},
             "wingbeat_period_s": float(self.model.scales.time),
         }
@@ -292,6 +301,24 @@ class FlightAnalysis:
         return paths
 
 
+def _deep_freeze(obj):
+    """Read-only view of nested dicts (lists become tuples)."""
+    if isinstance(obj, Mapping):
+        return MappingProxyType({k: _deep_freeze(v) for k, v in obj.items()})
+    if isinstance(obj, (list, tuple)):
+        return tuple(_deep_freeze(v) for v in obj)
+    return obj
+
+
+def _thaw(obj):
+    """JSON-ready copy of a frozen nested mapping."""
+    if isinstance(obj, Mapping):
+        return {k: _thaw(v) for k, v in obj.items()}
+    if isinstance(obj, tuple):
+        return [_thaw(v) for v in obj]
+    return obj
+
+
 def _mode(m) -> dict:
     return {"kind": m.kind, "re": m.value.real, "im": m.value.imag,
             "time_wingbeats": m.time_wingbeats, "time_s": m.time_s, "growing": m.growing}
@@ -341,7 +368,8 @@ def _bode_data(sys, averaged, omega) -> _BodeData:
     sub = ltp(sys.A, _Column(sys.B, j), C, period=sys.period,
               states=sys.state_labels, inputs=["d" + BODE_INPUT], outputs=list(BODE_OUTPUTS),
               breakpoints=sys.breakpoints, name=sys.name)
-    lti = control.ss(np.asarray(averaged.A), np.asarray(averaged.B)[:, [j]], C,
+    ja = list(averaged.input_labels).index("d" + BODE_INPUT)
+    lti = control.ss(np.asarray(averaged.A), np.asarray(averaged.B)[:, [ja]], C,
                      np.zeros((len(rows), 1)), inputs=["d" + BODE_INPUT],
                      outputs=list(BODE_OUTPUTS), name=averaged.name)
     with warnings.catch_warnings():
@@ -440,6 +468,7 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
     >>> paths = an.write("out/dronefly")                 # doctest: +SKIP
     """
     from ..ltp import average
+    from ._disturbance import _case
     from ._eom import FlightModel
     from ._insect import Insect, load_insect
     from ._linearize import linearize
@@ -448,18 +477,30 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
 
     say = progress or (lambda msg: None)
     watch = Stopwatch()
+    # check the cheap arguments before the expensive stages
+    disturbances = (disturbances,) if isinstance(disturbances, str) else tuple(disturbances)
+    disturbances = tuple(dict.fromkeys(_case(c) for c in disturbances))
     if isinstance(insect, FlightModel):
         model = insect
-        aero_name = _aero_name(model.aero)
     else:
         data = insect if isinstance(insect, Insect) else load_insect(insect)
         model = FlightModel(data, _make_aero(aero))
-        aero_name = aero if isinstance(aero, str) else _aero_name(aero)
+    aero_name = _aero_name(model.aero)
     data = model.insect
     if not model.aero.symbolic:  # CFD or another numeric model: defect correction, ±Δ runs
         from ._numeric_analyze import analyze_numeric
 
-        return analyze_numeric(model, hover=hover, bode=bode, progress=progress)
+        notes = []
+        if disturbances:
+            notes.append("disturbance cases of §12 not run: with a numeric aerodynamic model "
+                         "they need the coupled simulation (flight.coupled_simulation / "
+                         "make_simulator as the simulate= hook of disturbance_response), "
+                         "started on a periodic flow")
+        if nearest:
+            notes.append("no nearest hover for numeric aerodynamic models: the defect-"
+                         "correction trim raises TrimError if the hover does not exist")
+        an = analyze_numeric(model, hover=hover, bode=bode, progress=progress)
+        return dataclasses.replace(an, aero=aero_name, notes=an.notes + tuple(notes))
     if hover is None:
         say(f"{data.name}: trim ({aero_name})")
         hover = trim(model, nearest=nearest)
@@ -521,6 +562,7 @@ def _report(an: FlightAnalysis) -> str:
     L = [f"# Hover analysis: {an.insect.name} ({an.aero} aerodynamics)", ""]
     L += [f"*{an.insect.description}*", "",
           f"**Hover used:** {an.hover_note}.", ""]
+    L += [f"**Note:** {n}." for n in an.notes] + ([""] if an.notes else [])
     if an.nearest is not None:
         L += ["The standard trim (free α_d, α_u, φ̄) does not exist with this aerodynamic "
               "model and the measured kinematics: the model cannot carry the whole weight "
@@ -584,8 +626,9 @@ def _report(an: FlightAnalysis) -> str:
         L += ["## Disturbance simulations (§12)", "",
               "Overall error of each linear prediction of δx = x − x₀(t) against the nonlinear "
               "simulation: max over the horizon and the states of |δx_lin − δx_nl|, divided by "
-              "the largest |δx_nl| (per-state errors in summary.json; δw is second order in the "
-              "disturbance, so no linear model predicts it).", "",
+              "the largest |δx_nl| (per-state errors in summary.json; where δw stays small, "
+              "second order in the disturbance, its own relative error is large for every "
+              "linear model).", "",
               "| case | horizon (wingbeats) | Floquet (LTP) | averaged (§11) "
               "| cycle mean of A(t) |",
               "|---|---|---|---|---|"]
@@ -630,6 +673,12 @@ def _gaps(an, paper, pap_f, ours_f) -> list:
                    "fitted to the paper. Its lift per angle of attack differs from the 3D "
                    "solver's, so the trim angles differ; the trim angles are in the right range "
                    "(tens of degrees) as the model reference §13 expects.")
+    if an.aero == "cfd":
+        out.append("- **Aerodynamics.** Our forces come from the 2D Navier–Stokes flow of the "
+                   "wing section at r₂, scaled to the wing by strip similarity "
+                   "(aerodynamics reference §2): no 3D leading-edge-vortex stabilisation, no "
+                   "tip vortices, no spanwise flow. Every CFD number here carries that "
+                   "assumption; the paper's flow solver is 3D.")
     pt = paper.get("trim", {})
     dphi = an.trim.params_deg["phi_bar"] - pt.get("phi_bar_deg", float("nan"))
     out.append(f"- **φ̄** differs from the paper's by {dphi:+.2f}°: φ̄ is set by the moment "

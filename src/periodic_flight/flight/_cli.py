@@ -59,7 +59,8 @@ def _analyze(args: argparse.Namespace) -> int:
         an = analyze(args.insect, aero=args.aero, nearest=not args.no_nearest,
                      disturbances=cases, bode=not args.no_bode,
                      progress=None if args.quiet else (lambda m: print(f"... {m}", flush=True)))
-    except (TrimError, CFDError) as exc:  # no hover, or a flow that does not become periodic
+    except (TrimError, CFDError, ValueError) as exc:
+        # no hover, a flow that does not become periodic, or a bad argument (--cases ...)
         print(f"error: {exc}")
         return 2
     name = Path(str(args.insect)).stem if str(args.insect).endswith(".toml") else args.insect

@@ -262,7 +262,9 @@ def trim_numeric(model: FlightModel, *, base: AeroModel | None = None, tol: floa
                 f"defect correction of {name} on {type(base).__name__}: the trim of the "
                 f"corrected base model failed at iteration {k + 1}: {exc}", history,
                 "start from another guess (x0, params), use a base model closer to the "
-                "numeric one, or check that the numeric model can carry the weight") from exc
+                "numeric one, or check that the numeric model can carry the weight",
+                max_weight_fraction=exc.max_weight_fraction,
+                last_guess=exc.last_guess) from exc
         t, x, xdot = orbit_samples(corrected, tr, phase)
         wing = corrected.wing_motion(dict(tr.params))
         numeric = check_loads(model.aero.loads_numeric(wing, t, x, xdot), phase.size, name)
@@ -318,6 +320,14 @@ def _result(tr: TrimResult, model: FlightModel, base, phase, numeric, correction
     fields.update(aero=type(model.aero).__name__, residual=float(history[-1]),
                   iterations=len(history), solver="defect-correction", aero_loads=loads,
                   mean_aero=nd.mean(axis=0))
-    return NumericTrimResult(**fields, residual_history=np.asarray(history, dtype=float),
-                             base=type(base).__name__, phase=phase, numeric_loads=numeric,
-                             correction=correction, base_trim=tr)
+    fields.update(aero_loads=_frozen(loads), mean_aero=_frozen(nd.mean(axis=0)))
+    return NumericTrimResult(**fields, residual_history=_frozen(history),
+                             base=type(base).__name__, phase=_frozen(phase),
+                             numeric_loads=_frozen(numeric), correction=_frozen(correction),
+                             base_trim=tr)
+
+
+def _frozen(a) -> np.ndarray:
+    a = np.array(a, dtype=float)
+    a.setflags(write=False)
+    return a

@@ -267,11 +267,20 @@ def _transition(fd, timepts) -> np.ndarray:
     return out.real
 
 
-def _context(model, trim, *, horizon, timepts, sys, averaged, cycle_mean) -> _Context:
+def _context(model, trim, *, horizon, timepts, sys, averaged, cycle_mean,
+             simulate=None) -> _Context:
     from ..ltp import average, floquet
     from ._averaged import averaged_model
     from ._linearize import linearize
 
+    own = getattr(getattr(trim, "problem", None), "model", None)
+    if own is not None and own.insect.name != model.insect.name:
+        raise ValueError(f"trim: a hover of {own.insect.name!r}, but model is of "
+                         f"{model.insect.name!r}; pass the trim of this model")
+    if not model.aero.symbolic and simulate is None:
+        raise ValueError(f"model: its aerodynamics ({type(model.aero).__name__}) are numeric, "
+                         "so the nonlinear simulation needs simulate= (e.g. "
+                         "flight.make_simulator(model, aero) for the coupled flow simulation)")
     if timepts is not None or horizon is not None:  # validate before the costly parts
         _grid(timepts, horizon, [1.0])
     sys = linearize(model, trim) if sys is None else sys
@@ -286,10 +295,13 @@ def _context(model, trim, *, horizon, timepts, sys, averaged, cycle_mean) -> _Co
     for key, lti in (("averaged", averaged), ("cycle_mean", cycle_mean)):
         A = np.asarray(lti.A, dtype=float)
         transition[key] = np.stack([sla.expm(A * ti) for ti in t])
+    # with a user's simulation the orbit x₀(t) comes from the same simulation, so that its own
+    # integration error (or a flow that is not exactly periodic) is not counted as model error
+    reference = integrate(x0) if simulate is None else _simulated(simulate, x0, t)
     return _Context(insect=model.insect.name,
                     hover="standard trim" if describe is None else describe(),
                     timepts=t, floquet=fd, transition=transition, integrate=integrate,
-                    reference=integrate(x0), x0=x0)
+                    reference=reference, x0=x0)
 
 
 def _mode_state(fd, kind, amplitude) -> np.ndarray:
@@ -375,8 +387,10 @@ def disturbance_response(model, trim, case, *, horizon=None, timepts=None, ampli
     simulate : callable, optional
         ``simulate(x_init, timepts) -> (4, nt)`` states (u/U, w/U, qT, θ) at ``timepts`` from
         x(0) = ``x_init`` (= x₀(0) + δx(0)), replacing the CVODES integration of the
-        quasi-steady full model (e.g. a simulation coupled with the flow solver). x₀(t) is
-        still the trim's orbit, integrated by CVODES.
+        full model (e.g. a simulation coupled with the flow solver, required for a numeric
+        aerodynamic model). The reference x₀(t) is then ``simulate(x₀(0), timepts)``, one
+        more call, so that the simulation's own drift off the orbit is not counted as an
+        error of the linear models.
 
     Returns
     -------
@@ -413,7 +427,7 @@ def disturbance_response(model, trim, case, *, horizon=None, timepts=None, ampli
     """
     case = _case(case)
     ctx = _context(model, trim, horizon=horizon, timepts=timepts, sys=sys, averaged=averaged,
-                   cycle_mean=cycle_mean)
+                   cycle_mean=cycle_mean, simulate=simulate)
     return _response(ctx, case, amplitude, simulate)
 
 
@@ -438,5 +452,5 @@ def disturbance_responses(model, trim, cases=("a", "b", "c", "d"), *, horizon=No
     """
     letters = [_case(c) for c in cases]
     ctx = _context(model, trim, horizon=horizon, timepts=timepts, sys=sys, averaged=averaged,
-                   cycle_mean=cycle_mean)
+                   cycle_mean=cycle_mean, simulate=simulate)
     return {c: _response(ctx, c, amplitude, simulate) for c in dict.fromkeys(letters)}

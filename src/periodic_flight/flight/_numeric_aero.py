@@ -29,6 +29,7 @@ Conventions of every numeric run (what a numeric model is called with)
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 from dataclasses import dataclass
 
@@ -211,7 +212,8 @@ def tabulated_model(model: FlightModel, trim, *, delta=0.01, samples: int = SAMP
         if not isinstance(tab, Tabulated) or not np.allclose(tab.phase, phase, atol=1e-12):
             raise TypeError(f"{type(aero).__name__}.tabulate must return a Tabulated on the "
                             f"{phase.size} samples it was given")
-        return tab
+        # the model's own tables, interpolated as asked here
+        return dataclasses.replace(tab, interpolation=interpolation)
     calls = [(wing, t, x, xdot)]
     for j in range(3):
         for sign in (1.0, -1.0):

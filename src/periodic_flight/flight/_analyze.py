@@ -406,6 +406,17 @@ def _bode_summary(data: _BodeData) -> dict:
     return out
 
 
+def bode_stage(sys, averaged, run: bool, say, watch: Stopwatch, name: str):
+    """The Bode comparison of an analysis: ``(summary, data)``, or ``({}, None)`` if not run."""
+    if not run:
+        return {}, None
+    say(f"{name}: Bode comparison")
+    data = _bode_data(sys, averaged, _bode_omega())
+    info = _bode_summary(data)
+    watch.lap("bode")
+    return info, data
+
+
 def _bode_omega():
     # body modes live at 0.01 ... 1 rad per wingbeat; the wingbeat itself at 2π
     return np.logspace(-2.5, math.log10(3 * 2 * math.pi), 160)
@@ -521,12 +532,7 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
         responses = disturbance_responses(model, hover, cases=tuple(disturbances), sys=sys,
                                           averaged=avg, cycle_mean=cmean)
         watch.lap("disturbances")
-    bode_info, bode_data = {}, None
-    if bode:
-        say(f"{data.name}: Bode comparison")
-        bode_data = _bode_data(sys, avg, _bode_omega())
-        bode_info = _bode_summary(bode_data)
-        watch.lap("bode")
+    bode_info, bode_data = bode_stage(sys, avg, bode, say, watch, data.name)
     return FlightAnalysis(insect=data, aero=aero_name, model=model, trim=hover, sys=sys,
                           averaged=avg, cycle_mean=cmean, stability=stab,
                           disturbances=MappingProxyType(responses),

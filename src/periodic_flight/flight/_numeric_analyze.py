@@ -69,7 +69,7 @@ def analyze_numeric(insect, aero=None, *, base=None, hover=None, delta=0.01,
     """
     from ..aero import AeroModel
     from ..ltp import average
-    from ._analyze import FlightAnalysis, Stopwatch, _bode_data, _bode_omega, _bode_summary
+    from ._analyze import FlightAnalysis, Stopwatch, bode_stage
     from ._defect_trim import trim_numeric
     from ._eom import FlightModel
     from ._insect import Insect, load_insect
@@ -107,12 +107,7 @@ def analyze_numeric(insect, aero=None, *, base=None, hover=None, delta=0.01,
     stab = stability_analysis(tab_model, hover, sys=sys, averaged=avg)
     cmean = average(sys)
     watch.lap("linear_models")
-    bode_info, bode_data = {}, None
-    if bode:
-        say(f"{data.name}: Bode comparison")
-        bode_data = _bode_data(sys, avg, _bode_omega())
-        bode_info = _bode_summary(bode_data)
-        watch.lap("bode")
+    bode_info, bode_data = bode_stage(sys, avg, bode, say, watch, data.name)
     return FlightAnalysis(insect=data, aero=name, model=tab_model, trim=hover, sys=sys,
                           averaged=avg, cycle_mean=cmean, stability=stab,
                           disturbances=MappingProxyType({}), bode=MappingProxyType(bode_info),

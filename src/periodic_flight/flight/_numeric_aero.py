@@ -227,6 +227,19 @@ def tabulated_model(model: FlightModel, trim, *, delta=0.01, samples: int = SAMP
                      period=wing.period, interpolation=interpolation)
 
 
+def parameter_calls(model: FlightModel, params, names, step, t, x, xdot) -> list:
+    """``loads_numeric`` arguments of the runs p₀ ± δ e_k, k in ``names`` (+ before −)."""
+    if not np.isfinite(step) or step <= 0:
+        raise ValueError(f"parameter_step={step}: expected a positive angle (rad)")
+    calls = []
+    for name in names:
+        for sign in (1.0, -1.0):
+            p = dict(params)
+            p[name] = p[name] + sign * step
+            calls.append((model.wing_motion(p), t, x, xdot))
+    return calls
+
+
 def parameter_derivatives(model: FlightModel, params, names, t, x, xdot, *, step=0.01,
                           executor=None) -> np.ndarray:
     r"""Central differences of the numeric loads in kinematic parameters, body motion given.
@@ -236,14 +249,7 @@ def parameter_derivatives(model: FlightModel, params, names, t, x, xdot, *, step
     (n, 3, m) ndarray
         ``(L(p₀ + δ e_k) - L(p₀ - δ e_k)) / (2δ)`` (SI per rad) at the samples, k in ``names``.
     """
-    if not np.isfinite(step) or step <= 0:
-        raise ValueError(f"parameter_step={step}: expected a positive angle (rad)")
-    calls = []
-    for name in names:
-        for sign in (1.0, -1.0):
-            p = dict(params)
-            p[name] = p[name] + sign * step
-            calls.append((model.wing_motion(p), t, x, xdot))
+    calls = parameter_calls(model, params, names, step, t, x, xdot)
     who = type(model.aero).__name__
     out = [check_loads(v, np.size(t), who)
            for v in run_all(model.aero.loads_numeric, calls, executor)]

@@ -22,7 +22,7 @@ from ..aero import NoAerodynamics
 from ._averaged import AveragedDerivatives, averaged_derivatives
 from ._eom import FlightModel
 from ._hover import _wingbeat_quadrature
-from ._numeric_aero import check_loads, delta_si, run_all
+from ._numeric_aero import check_loads, delta_si, parameter_calls, run_all
 
 __all__ = ["averaged_derivatives_numeric", "averaged_model_numeric"]
 
@@ -83,11 +83,7 @@ def averaged_derivatives_numeric(model: FlightModel, trim, *,
             xdot = rest.copy()
             xdot[:, 3] = x[:, 2]  # θ̇ = q on the held body
             calls.append((wing0, t, x, xdot))
-    for name in names:
-        for sign in (1.0, -1.0):
-            p = dict(params)
-            p[name] = p[name] + sign * parameter_step
-            calls.append((model.wing_motion(p), t, rest, rest))
+    calls += parameter_calls(model, params, names, parameter_step, t, rest, rest)
     who = type(model.aero).__name__
     out = [check_loads(v, n, who) for v in run_all(model.aero.loads_numeric, calls, executor)]
     scale = np.array([sc.force, sc.force, sc.moment])

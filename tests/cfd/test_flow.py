@@ -8,6 +8,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import periodic_flight.cfd as cfd
+from periodic_flight.cfd._boundary import apply_boundary
+from periodic_flight.cfd._stepping import initial_state, make_step
 
 FAST = cfd.SolverOptions(min_boundary_layer_points=0)
 
@@ -67,18 +69,57 @@ def _rayleigh_torque(nu, R, omega, t_end, n=600):
     return 2 * math.pi * R**2 * tau
 
 
+@pytest.mark.parametrize("coupling", ["implicit", "lagged"])
 @pytest.mark.parametrize("wall", list(cfd.WallVorticity))
-def test_spun_cylinder_torque_matches_axisymmetric_solution(wall):
+def test_spun_cylinder_torque_matches_axisymmetric_solution(wall, coupling):
     # the frame rotates with the cylinder: checks the 2Ω terms of the wall vorticity and stress
+    # (measured: 0.01-0.3 % off the 1D solution at Δt = 0.02, about 2.4 Δn²/ν)
     nu, omega, t_end = 0.05, 1.0, 1.0
     g = cfd.circle_grid(n_mu=64, n_theta=16, far_field=20)
     motion = cfd.RigidMotion(position=lambda t: 0j, angle=lambda t: omega * t)
-    opts = cfd.SolverOptions(min_boundary_layer_points=0, wall=wall)
+    opts = cfd.SolverOptions(min_boundary_layer_points=0, wall=wall, wall_coupling=coupling,
+                             dt_max=0.02)
     res = cfd.simulate(g, motion, nu, t_end, options=opts)
     ref = _rayleigh_torque(nu, 0.5, omega, t_end)
     assert ref < 0
-    assert res.moment[-1] == pytest.approx(ref, rel=0.03)
+    assert res.moment[-1] == pytest.approx(ref, rel=0.01)
     assert np.abs(res.force[-1]) < 1e-10
+
+
+def test_implicit_wall_coupling_is_stable_beyond_the_lagged_limit():
+    # Δt = 0.05 = 3 Δn²/ν: the lagged wall vorticity blows up above about 1 Δn²/ν (measured: at
+    # 2 it raises, at 1 the torque is 8 times off); the influence-matrix coupling stays within
+    # 0.5 % of the 1D solution (measured 0.28 %) with Thom's formula. (Woods' formula rings at
+    # this step, 4.5 %: Crank–Nicolson is not L-stable.)
+    nu, omega, t_end = 0.05, 1.0, 1.0
+    g = cfd.circle_grid(n_mu=64, n_theta=16, far_field=20)
+    motion = cfd.RigidMotion(position=lambda t: 0j, angle=lambda t: omega * t)
+    ref = _rayleigh_torque(nu, 0.5, omega, t_end)
+    res = cfd.simulate(g, motion, nu, t_end, options=cfd.SolverOptions(
+        min_boundary_layer_points=0, dt_max=0.05))
+    assert res.steps == 20
+    assert res.moment[-1] == pytest.approx(ref, rel=0.005)
+    with pytest.raises(cfd.CFDError):
+        cfd.simulate(g, motion, nu, t_end, options=cfd.SolverOptions(
+            min_boundary_layer_points=0, wall_coupling="lagged", viscous=2.0))
+
+
+def test_implicit_wall_vorticity_is_the_wall_formula_of_the_new_field():
+    # the wall row of each new state is the wall formula evaluated on that state's own ψ
+    # (no-slip at the new time level; the influence-matrix solve is exact up to round-off),
+    # also for Woods' formula, whose influence matrix has a diagonal part
+    g = cfd.ellipse_grid(n_mu=48, n_theta=64, thickness=0.15, far_field=8)
+    motion = cfd.RigidMotion(position=lambda t: 0.3 * t + 0.1j * t**2, angle=lambda t: 0.5 * t)
+    for wall in cfd.WallVorticity:
+        step = make_step(g, motion, 1 / 200, wall=wall)
+        state = initial_state(g, motion, wall=wall)
+        for _ in range(5):
+            state = step(state)
+            omega = state.omega.copy()
+            psi_rel = state.psi - state.frame.stream_function(g.z)
+            apply_boundary(g, omega, psi_rel, state.c, state.frame.omega, wall=wall)
+            scale = np.max(np.abs(omega[0]))
+            assert np.max(np.abs(state.omega[0] - omega[0])) < 1e-9 * scale
 
 
 def test_rotation_about_the_leading_edge_equals_translation_of_the_centre():
@@ -139,16 +180,18 @@ def test_cfl_limit_raises_when_the_motion_jumps():
         cfd.simulate(g, motion, 1 / 50, 0.2, options=FAST)
 
 
-def test_step_adapts_to_the_motion_and_respects_the_limits():
+@pytest.mark.parametrize("coupling", ["implicit", "lagged"])
+def test_step_adapts_to_the_motion_and_respects_the_limits(coupling):
     g = cfd.ellipse_grid(n_mu=40, n_theta=64, thickness=0.2, far_field=10)
     nu = 1 / 400  # the CFL limit binds, so the step follows the speed
     motion = cfd.translation(speed=1.0, alpha=0.3, ramp=0.5)  # from rest to speed 1
     steps = []
-    opts = cfd.SolverOptions(min_boundary_layer_points=0, cfl=0.5)
+    opts = cfd.SolverOptions(min_boundary_layer_points=0, cfl=0.5, wall_coupling=coupling)
     cfd.simulate(g, motion, nu, 1.5, options=opts, callback=lambda s: steps.append((s.dt, s.cfl)))
     dt = np.array([d for d, _ in steps])
     cfl = np.array([c for _, c in steps])
-    dt_visc = 0.5 * g.S[0].min() * g.dmu**2 / nu
+    # the viscous limit of the lagged wall vorticity; none with the implicit coupling
+    dt_visc = 0.5 * g.S[0].min() * g.dmu**2 / nu if coupling == "lagged" else math.inf
     assert dt.max() <= min(dt_visc, 0.05) * (1 + 1e-12)
     assert dt[-1] < dt[0] / 2  # the step shrinks as the section speeds up
     assert cfl[1:].max() <= 0.6  # the target plus the change of the flow over one step

@@ -100,7 +100,7 @@ def test_all_cases_write_one_json(tmp_path, monkeypatch):
         "cylinder-re40": lambda: _validate.cylinder_re40(coarse, t_end=5.5),
         "cylinder-re100": lambda: ({"strouhal": 0.0}, (), None),
         "ellipse-translation": lambda: _validate.ellipse_translation(
-            ell, alphas_deg=(30.0,), reynolds=30.0, travel=(0.1, 0.2)
+            ell, alphas_deg=(30.0,), reynolds=30.0, travel=(0.1, 0.4)
         ),
         "convergence": lambda: ({"cv_mean_change": 0.0}, (), None),
     }

@@ -228,7 +228,8 @@ class CoupledSection:
         self.flow = state
         self._step = make_step(self.grid, self.motion, self.nu, cfl=opts.cfl,
                                viscous=opts.viscous, max_cfl=opts.max_cfl, dt_max=opts.dt_max,
-                               far_field=opts.far_field, wall=opts.wall, sponge=opts.sponge)
+                               far_field=opts.far_field, wall=opts.wall, sponge=opts.sponge,
+                               wall_coupling=opts.wall_coupling)
 
     def __repr__(self) -> str:
         return (f"CoupledSection(t={self.time:.6g} s, {self.flow.steps} steps, "

@@ -32,7 +32,8 @@ class SolverOptions:
     cfl : float
         Target CFL number of the adaptive step.
     viscous : float
-        Viscous step limit Δt ≤ viscous · Δn²/ν (Δn smallest wall spacing).
+        Viscous step limit Δt ≤ viscous · Δn²/ν (Δn smallest wall spacing); applies to
+        ``wall_coupling="lagged"`` only.
     max_cfl : float
         CFL number beyond which a step raises :class:`CFDError`.
     dt_max : float or None
@@ -48,6 +49,10 @@ class SolverOptions:
         spacing; coarser grids are refused (0 disables the check).
     record_every : int
         Record the loads every this many steps.
+    wall_coupling : {"implicit", "lagged"}
+        No-slip at the new time level by an influence matrix (default; the step is limited
+        by the CFL number only), or the wall vorticity lagged one step (limited by
+        ``viscous``). See ``make_step``.
     """
 
     cfl: float = 0.5
@@ -59,6 +64,7 @@ class SolverOptions:
     sponge: float = 1.0
     min_boundary_layer_points: float = 3.0
     record_every: int = 1
+    wall_coupling: str = "implicit"
 
 
 @dataclass(frozen=True)
@@ -244,6 +250,7 @@ def simulate(
         far_field=opts.far_field,
         wall=opts.wall,
         sponge=opts.sponge,
+        wall_coupling=opts.wall_coupling,
     )
     state = (
         initial_state(grid, motion, t0=t0, far_field=opts.far_field, wall=opts.wall)

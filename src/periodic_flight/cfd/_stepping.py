@@ -24,12 +24,15 @@ approximately factored (ADI, delta) form
     + \tfrac{2 + r}{2} N^n - \tfrac{r}{2} N^{n-1} - \sigma\omega^n\Bigr],
     \quad r = \Delta t_n / \Delta t_{n-1},
 
-with σ the far-field sponge (see ``make_step``), which relaxes the explicit viscous limit by
-the stencil's factor. The wall vorticity is lagged
-one step (Thom's formula from ψ at the new time); this coupling is what still limits the step,
-Δt ≤ 0.5 Δn²/ν with Δn the smallest wall-normal spacing (measured unstable above about 1 for a
-resting cylinder). The step is min(that, CFL / max(|U^μ|/Δμ + |U^θ|/Δθ)), rounded down to the
-levels Δt_max · 2^{−k/4} so that the factorisations are reused as the motion changes.
+with σ the far-field sponge (see ``make_step``). No-slip is imposed at the new time level:
+the wall vorticity ω₀ⁿ⁺¹ enters the μ-sweep as its boundary value and is found, together
+with the interior, from Thom's (or Woods') formula on ψⁿ⁺¹ by an n_θ × n_θ influence matrix
+(``_wall_coupling``; one extra Poisson solve per step). The step is then limited by the CFL
+number only: min(Δt_max, CFL / max(|U^μ|/Δμ + |U^θ|/Δθ)), rounded down to the levels
+Δt_max · 2^{−k/4} so that the factorisations are reused as the motion changes. The option
+``wall_coupling="lagged"`` takes ω₀ from ψ of the step just taken instead, which is stable only
+for Δt ≲ Δn²/ν (Δn the smallest wall-normal spacing; the ``viscous`` limit, 0.5 by default);
+at the dronefly's Re 782 that limit is 3.4 times shorter than the CFL step.
 
 Implementation: ``make_step`` evaluates convection, diffusion and sponge in one fused pass
 (:func:`_explicit_terms`) that shares the differences of ω between the upwind stencil and the
@@ -53,6 +56,7 @@ from ._grid import EllipticGrid
 from ._motion import FrameState, RigidMotion
 from ._poisson import make_poisson
 from ._tridiagonal import factor_cyclic, factor_lines, solve_cyclic, solve_lines
+from ._wall_coupling import WallInfluence
 
 __all__ = ["FlowState", "initial_state", "make_step"]
 
@@ -322,6 +326,7 @@ def make_step(
     far_field: FarField = FarField.CONVECTIVE,
     wall: WallVorticity = WallVorticity.THOM,
     sponge: float = 1.0,
+    wall_coupling: str = "implicit",
 ) -> Callable[[FlowState], FlowState]:
     r"""Build the time step of the vorticity–stream-function solver.
 
@@ -334,8 +339,8 @@ def make_step(
     cfl : float
         Target CFL number of the adaptive step.
     viscous : float
-        Viscous limit Δt ≤ viscous · Δn²/ν, Δn the smallest wall-normal spacing: the lagged
-        wall vorticity is unstable beyond about 1.
+        With ``wall_coupling="lagged"`` only: step limit Δt ≤ viscous · Δn²/ν, Δn the
+        smallest wall-normal spacing (the lagged wall vorticity is unstable beyond about 1).
     max_cfl : float
         A step whose CFL number, evaluated after it, exceeds this raises :class:`CFDError`.
     dt_max : float or None
@@ -350,6 +355,10 @@ def make_step(
     sponge : float
         Peak rate σ_max of the vorticity sponge on the outer half of the grid (radius beyond
         half the far-field distance), σ = σ_max ((r − r_s)/(r_max − r_s))²; 0 disables it.
+    wall_coupling : {"implicit", "lagged"}
+        ``"implicit"`` (default): the wall vorticity of the new time level, by the influence
+        matrix of ``_wall_coupling`` (one extra Poisson solve per step, no viscous step
+        limit); ``"lagged"``: from ψ of the step just taken, with the ``viscous`` limit.
 
     Returns
     -------
@@ -364,7 +373,7 @@ def make_step(
     Notes
     -----
     See the module docstring for the equations: AB2 upwind-biased convection, ADI
-    Crank–Nicolson diffusion, lagged Thom wall vorticity, Poisson solve by FFT in θ and
+    Crank–Nicolson diffusion, wall vorticity at the new time level, Poisson solve by FFT in θ and
     tridiagonal solves in μ. The sponge adds −σ(r) ω to the vorticity equation far from the
     body so that the wake is absorbed before it reaches the outer boundary; the circulation it
     removes, ∫σ ω dA dt, is added to the circulation carried out of the grid, which by
@@ -374,9 +383,12 @@ def make_step(
     """
     if not nu > 0.0:
         raise ValueError(f"nu must be positive, got {nu}")
+    if wall_coupling not in ("implicit", "lagged"):
+        raise ValueError(f"wall_coupling={wall_coupling!r}; use 'implicit' or 'lagged'")
+    implicit = wall_coupling == "implicit"
     dt_max = 0.05 * grid.chord if dt_max is None else float(dt_max)
-    dt_visc = viscous * float(grid.S[0].min()) * grid.dmu**2 / nu
-    dt_max = min(dt_max, dt_visc)
+    if not implicit:
+        dt_max = min(dt_max, viscous * float(grid.S[0].min()) * grid.dmu**2 / nu)
     dt_min = dt_max * 2.0**-20 if dt_min is None else float(dt_min)
     poisson = make_poisson(grid)
     factors: dict[int, tuple] = {}
@@ -392,7 +404,13 @@ def make_step(
 
     def adi(level: int) -> tuple:
         if level not in factors:
-            factors[level] = _factor_adi(grid, nu, dt_max * 2.0 ** (-level / 4.0))
+            dt = dt_max * 2.0 ** (-level / 4.0)
+            f_mu, f_th = _factor_adi(grid, nu, dt)
+            influence = None
+            if implicit:
+                b_wall = (0.5 * nu * dt / grid.dmu**2) / grid.S[1]
+                influence = WallInfluence(grid, poisson, f_mu, b_wall, wall)
+            factors[level] = (f_mu, f_th, influence)
         return factors[level]
 
     def step(state: FlowState) -> FlowState:
@@ -422,7 +440,7 @@ def make_step(
             )
         level = max(0, math.ceil(4.0 * math.log2(dt_max / dt_want) - 1e-9))
         dt = dt_max * 2.0 ** (-level / 4.0)
-        f_mu, f_th = adi(level)
+        f_mu, f_th, influence = adi(level)
 
         # rhs = dt [nu lap(omega) - sigma omega + (1 + r/2) N^n - (r/2) N^{n-1}]
         if state.convection is None:
@@ -451,9 +469,16 @@ def make_step(
         damp = float(np.dot(omega[1:-1].ravel(), sigma_area))
         gamma_out = state.circulation_out + dt * (float(flux.sum()) * grid.dtheta + damp)
         frame_new = motion.state(t + dt)
+        psi_f = kernel.frame_stream(frame_new)
         psi, psi_rel_new, c = _solve_flow(
-            grid, poisson, new, frame_new, far_field, wall, gamma_out, kernel.frame_stream
+            grid, poisson, new, frame_new, far_field, wall, gamma_out, lambda _: psi_f
         )
+        if influence is not None:  # no-slip at the new time level (``_wall_coupling``)
+            d_wall = influence.increment(new[0] - omega[0])
+            new[1:-1] += influence.G * d_wall
+            psi, psi_rel_new, c = _solve_flow(
+                grid, poisson, new, frame_new, far_field, wall, gamma_out, lambda _: psi_f
+            )
         last[0] = (psi, psi_rel_new)
         return FlowState(
             t=t + dt,

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import periodic_flight.cfd as cfd
-from periodic_flight.cfd import _cache, _section
+from periodic_flight.cfd import _cache, _periodic_run
 
 from .test_section import REST, T, hover_wing, tiny_model
 
@@ -16,13 +16,13 @@ from .test_section import REST, T, hover_wing, tiny_model
 @pytest.fixture
 def count_solver(monkeypatch):
     calls = []
-    real = _section.simulate
+    real = _periodic_run.simulate
 
     def counting(*args, **kwargs):
         calls.append(kwargs.get("t0"))
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(_section, "simulate", counting)
+    monkeypatch.setattr(_periodic_run, "simulate", counting)
     return calls
 
 
@@ -103,6 +103,12 @@ def test_resume_continues_from_the_stored_flow(tmp_path, count_solver):
     assert count_solver[calls:] == [pytest.approx(2 * period)]  # resumed at t0 = 2 T
     entry = _cache.RunCache(tmp_path).load(_entries(tmp_path)[0][:-4])
     assert int(entry["cycles"]) == 3 and entry["changes"].shape == (2,)
+    # Every cycle from rest is kept at the 256 compare phases (for phase averages).
+    assert entry["samples.force"].shape == (3, 256) and int(entry["samples.first"]) == 0
+    last = _periodic_run._Cycle(entry["last.phase"], entry["last.force"], entry["last.moment"])
+    force, moment = last.at(_periodic_run._COMPARE)
+    np.testing.assert_array_equal(entry["samples.force"][-1], force)
+    np.testing.assert_array_equal(entry["samples.moment"][-1], moment)
     motion = run.kinematics.motion()
     whole = cfd.simulate(run.grid, motion, run.nu, 3 * period, moment_point=motion.pivot,
                          options=opts)

@@ -14,7 +14,7 @@ import pytest
 
 import periodic_flight.cfd as cfd
 from periodic_flight.aero import BetaPlanform, QuasiSteady, Tabulated, WingMotion
-from periodic_flight.cfd import _section
+from periodic_flight.cfd import _periodic_run, _section
 from periodic_flight.cfd._section_motion import (
     reference_speed,
     section_kinematics,
@@ -185,7 +185,7 @@ def test_density_scales_loads(shared_cache, monkeypatch):
     m = tiny_model(shared_cache)
     a = m.loads_numeric(hover_wing(), T, REST)
     calls = []
-    monkeypatch.setattr(_section, "simulate", lambda *a, **k: calls.append(1))
+    monkeypatch.setattr(_periodic_run, "simulate", lambda *a, **k: calls.append(1))
     b = m.loads_numeric(hover_wing(density=2.5), T, REST)  # same 2D run: from the cache
     assert not calls
     np.testing.assert_allclose(b, 2.0 * a, rtol=1e-12)
@@ -227,7 +227,7 @@ def test_tabulate_derivatives_of_a_linear_section(monkeypatch):
 
     (Up to the linear interpolation of the fake's 801 samples onto the phases: rtol 1e-5.)
     """
-    monkeypatch.setattr(_section, "simulate", _linear_solver)
+    monkeypatch.setattr(_periodic_run, "simulate", _linear_solver)
     wing = hover_wing()
     m = tiny_model(None)
     phase = np.arange(16) / 16

@@ -27,6 +27,8 @@ from ._motion import FrameState as FrameState
 from ._motion import RigidMotion as RigidMotion
 from ._motion import hovering as hovering
 from ._motion import translation as translation
+from ._periodic_run import PhaseAverage as PhaseAverage
+from ._periodic_run import mean_statistics as mean_statistics
 from ._poisson import make_poisson as make_poisson
 from ._section import MeanDerivatives as MeanDerivatives
 from ._section import SectionCFD as SectionCFD

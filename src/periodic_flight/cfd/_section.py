@@ -2,15 +2,9 @@ r"""The CFD flight adapter: the r₂ wing section in 2D Navier–Stokes, loads b
 
 :class:`SectionCFD` implements :class:`periodic_flight.aero.AeroModel` (numeric path only). For a
 periodic body motion x(t) it builds the section kinematics (``_section_motion``), runs the flow
-cycle after cycle until the loads repeat,
-
-.. math::
-
-    \delta_k = \max\Bigl(\frac{\lVert F_k - F_{k-1}\rVert}{\lVert F_k\rVert},
-                         \frac{\lVert M_k - M_{k-1}\rVert}{\lVert M_k\rVert}\Bigr) < \text{tol}
-
-(rms norms over the cycle of the section force and moment, compared on 256 phases), and maps
-the last cycle's section loads per unit span F', M' to the two wings,
+cycle after cycle until the loads repeat, or phase-averages the cycles of a flow that never
+becomes periodic (``_periodic_run``), and maps that cycle's section loads per unit span F', M'
+to the two wings,
 
 .. math::
 
@@ -30,184 +24,53 @@ import math
 import os
 from collections.abc import Mapping
 from concurrent.futures import Executor, ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
 from ..aero import AeroModel, Tabulated, WingMotion
-from ._cache import RunCache, run_key, state_from_arrays, state_to_arrays
+from ._cache import RunCache
 from ._errors import CFDError
 from ._grid import EllipticGrid, ellipse_grid
+from ._periodic_run import _COMPARE as _COMPARE
+from ._periodic_run import PhaseAverage, SectionRun, mean_statistics, run_periodic
+from ._periodic_run import _Cycle as _Cycle
+from ._periodic_run import _load_entry as _load_entry
+from ._periodic_run import _progress_bar as _progress_bar
+from ._periodic_run import _rel as _rel
+from ._periodic_run import cycle_change as cycle_change
+from ._section_motion import SectionKinematics as SectionKinematics
 from ._section_motion import (
-    SectionKinematics,
     StripGeometry,
     reference_speed,
     section_kinematics,
     strip_geometry,
     wing_frames,
 )
-from ._simulate import SolverOptions, check_resolution, simulate
+from ._simulate import SolverOptions, check_resolution
 
-__all__ = ["MeanDerivatives", "SectionCFD", "SectionLoads", "SectionRun", "run_periodic"]
+__all__ = ["MeanDerivatives", "PhaseAverage", "SectionCFD", "SectionLoads", "SectionRun",
+           "run_periodic"]
 
-_COMPARE = np.arange(256) / 256.0  # phases at which successive cycles are compared
 _DEFAULT = "default"
 _VARIABLES = ("u", "w", "q")
 
 
-# -- one periodic run ---------------------------------------------------------------------------
-@dataclass(frozen=True, eq=False)
-class SectionRun:
-    """Everything that determines one section-flow run (picklable: arrays and dataclasses).
-
-    Attributes
-    ----------
-    kinematics : SectionKinematics
-    grid : EllipticGrid
-        Chord 1 (solver units).
-    nu : float
-        1/Re in solver units.
-    options : SolverOptions
-    """
-
-    kinematics: SectionKinematics
-    grid: EllipticGrid
-    nu: float
-    options: SolverOptions
-
-    def key(self) -> str:
-        """Cache key: sha256 of the kinematics, grid, thickness, viscosity and options."""
-        return run_key({"kinematics": self.kinematics, "grid": self.grid,
-                        "thickness": self.grid.thickness_ratio, "nu": self.nu,
-                        "options": self.options})
-
-
-@dataclass(frozen=True)
-class _Cycle:
-    phase: np.ndarray
-    force: np.ndarray
-    moment: np.ndarray
-
-    def at(self, phase):
-        return (np.interp(phase, self.phase, self.force.real)
-                + 1j * np.interp(phase, self.phase, self.force.imag),
-                np.interp(phase, self.phase, self.moment))
-
-
-def _rel(new, old):
-    num, den = np.sqrt(np.mean(np.abs(new - old) ** 2)), np.sqrt(np.mean(np.abs(new) ** 2))
-    return 0.0 if num == 0.0 else float(num / den) if den > 0 else math.inf
-
-
-def cycle_change(new: _Cycle, old: _Cycle) -> float:
-    """δ = max of the relative rms changes of section force and moment (module docstring)."""
-    fn, mn = new.at(_COMPARE)
-    fo, mo = old.at(_COMPARE)
-    return max(_rel(fn, fo), _rel(mn, mo))
-
-
-def _progress_bar(enabled, total, initial, label):
-    if not enabled:
-        return None
-    try:
-        from tqdm.auto import tqdm
-    except ImportError:  # optional dependency (extra "progress")
-        return None
-    return tqdm(total=total, initial=initial, desc=label, unit="c/U", leave=False,
-                mininterval=1.0)
-
-
-def _load_entry(cache, key):
-    entry = cache.load(key) if cache is not None else None
-    if entry is None:
-        return 0, [], None, None
-    try:
-        last = _Cycle(entry["last.phase"], entry["last.force"], entry["last.moment"])
-        return (int(entry["cycles"]), list(entry["changes"]), last, state_from_arrays(entry))
-    except (KeyError, TypeError, ValueError):
-        return 0, [], None, None  # written by another layout: recompute
-
-
-def run_periodic(run: SectionRun, *, cycle_tol: float = 0.005, max_cycles: int = 10,
-                 cache_dir=None, progress: bool = False, label: str = "section") -> dict:
-    """Run the section flow cycle after cycle until the loads repeat; resume from the cache.
-
-    Parameters
-    ----------
-    run : SectionRun
-    cycle_tol : float
-        Stop when the cycle-to-cycle change δ (module docstring) is below this.
-    max_cycles : int
-        Raise :class:`CFDError` if δ is still above ``cycle_tol`` after this many cycles.
-    cache_dir : path-like or None
-        Cache directory; ``None`` runs without a cache.
-    progress : bool
-        Show a tqdm bar (if tqdm is installed) with the time left to ``max_cycles``.
-    label : str
-        Name of the bar.
-
-    Returns
-    -------
-    dict
-        ``cycle`` (the last cycle: phase, force, moment per span in section axes, solver
-        units), ``cycles`` (int), ``changes`` (list of δ, one per cycle after the first).
-
-    Raises
-    ------
-    CFDError
-        Not periodic within ``max_cycles``; the message gives the last change.
-    """
-    cache = RunCache(cache_dir) if cache_dir is not None else None
-    key = run.key()
-    cycles, changes, last, state = _load_entry(cache, key)
-    motion = run.kinematics.motion()
-    period = run.kinematics.period
-    bar = None
-    try:
-        while not (changes and changes[-1] < cycle_tol):
-            if cycles >= max_cycles:
-                change = changes[-1] if changes else math.nan
-                raise CFDError(f"loads not periodic after {cycles} cycles: cycle-to-cycle change "
-                               f"{change:.3g} > cycle_tol = {cycle_tol:g}; raise max_cycles or "
-                               "cycle_tol", None if state is None else state.t)
-            if bar is None:
-                bar = _progress_bar(progress, max_cycles * period, cycles * period, label)
-            callback = None
-            if bar is not None:
-                def callback(s, _bar=bar):
-                    _bar.update(max(0.0, min(s.t, _bar.total) - _bar.n))
-            res = simulate(run.grid, motion, run.nu, (cycles + 1) * period, t0=cycles * period,
-                           moment_point=motion.pivot, options=run.options, initial=state,
-                           callback=callback)
-            new = _Cycle((res.t - cycles * period) / period, res.force, res.moment)
-            if last is not None:
-                changes.append(cycle_change(new, last))
-            last, state, cycles = new, res.final, cycles + 1
-            if bar is not None:
-                bar.set_postfix(cycle=cycles, change=f"{changes[-1]:.2g}" if changes else "-")
-            if cache is not None:
-                cache.store(key, {"cycles": np.array(cycles), "changes": np.array(changes),
-                                  "last.phase": new.phase, "last.force": new.force,
-                                  "last.moment": new.moment, **state_to_arrays(state)})
-    finally:
-        if bar is not None:
-            bar.close()
-    return {"cycle": last, "cycles": cycles, "changes": changes}
-
-
 def _execute(run: SectionRun, settings: dict, phase: np.ndarray) -> dict:
-    """Executor task: one periodic run, its last cycle sampled at ``phase``."""
+    """Executor task: one run, its last (or phase-averaged) cycle sampled at ``phase``."""
     out = run_periodic(run, **settings)
     force, moment = out["cycle"].at(phase)
     return {"force": force, "moment": moment, "cycles": out["cycles"],
-            "changes": np.array(out["changes"])}
+            "changes": np.array(out["changes"]), "averaged": out["averaged"],
+            "stderr": out["stderr"], "cycle_force": out["cycle_force"],
+            "cycle_moment": out["cycle_moment"]}
 
 
 # -- results ------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class SectionLoads:
-    """Loads of both wings from the section flow over one converged cycle (SI).
+    """Loads of both wings from the section flow over one converged or phase-averaged cycle (SI).
 
     Attributes
     ----------
@@ -225,6 +88,13 @@ class SectionLoads:
         Section Reynolds number U_s c_s / ν.
     geometry : StripGeometry
         Section radius and chord, strip-similarity factors.
+    averaged : int
+        Cycles in the phase average (after the transient); 0 for a periodic cycle.
+    stderr : (3,) ndarray
+        Relative standard errors ε of the cycle-mean section force F'_x, F'_y and moment M'
+        (the stopping rule of :class:`PhaseAverage`); nan for a periodic cycle.
+    cycle_means : (averaged, 3) ndarray
+        X_A, Z_A, M_A averaged over each of the averaged cycles (on 256 phases), in order.
     """
 
     phase: np.ndarray
@@ -234,15 +104,33 @@ class SectionLoads:
     changes: np.ndarray
     reynolds: float
     geometry: StripGeometry
+    averaged: int = 0
+    stderr: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
+    cycle_means: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
     def __post_init__(self):
-        _freeze(self, ("phase", "loads", "changes"))
+        _freeze(self, ("phase", "loads", "changes", "stderr", "cycle_means"))
 
     def __repr__(self) -> str:
         x, z, m = self.mean
+        if self.averaged:
+            how = (f"phase average of {self.averaged} cycles (stderr "
+                   f"{100 * np.max(self.stderr):.2g} %)")
+        else:
+            how = f"change {self.change:.3g}"
         return (f"SectionLoads({self.phase.size} samples, mean X_A={x:.4g} N, Z_A={z:.4g} N, "
-                f"M_A={m:.4g} N m, {self.cycles} cycles, change {self.change:.3g}, "
-                f"Re {self.reynolds:.4g})")
+                f"M_A={m:.4g} N m, {self.cycles} cycles, {how}, Re {self.reynolds:.4g})")
+
+    @property
+    def mean_stderr(self) -> np.ndarray:
+        """Standard errors (3,) of ``mean`` (N, N, N m); nan for a periodic cycle.
+
+        ``mean_statistics(cycle_means)``: sample standard deviation of the per-cycle means over
+        √N, times the AR(1) factor √((1 + ρ)/(1 − ρ)) for ρ > 0 (see :class:`PhaseAverage`).
+        """
+        if self.averaged < 2:
+            return np.full(3, np.nan)
+        return mean_statistics(self.cycle_means)[0]
 
     @property
     def mean(self) -> np.ndarray:
@@ -265,8 +153,17 @@ class SectionLoads:
         axes[1].plot(self.phase, self.loads[:, 2], label="$M_A$")
         axes[1].set_ylabel("N m")
         axes[1].set_xlabel("t / T")
+        if self.averaged:
+            mean, err = self.mean, self.mean_stderr
+            for ax, cols in ((axes[0], (0, 1)), (axes[1], (2,))):
+                for i, line in zip(cols, ax.get_lines()[-len(cols):], strict=True):
+                    ax.axhspan(mean[i] - err[i], mean[i] + err[i], color=line.get_color(),
+                               alpha=0.2, lw=0)
+            how = f"{self.averaged} averaged, mean ± s.e."
+        else:
+            how = f"change {self.change:.2g}"
         axes[0].set_title(f"2D section CFD, Re {self.reynolds:.0f}, {self.cycles} cycles, "
-                          f"change {self.change:.2g}")
+                          f"{how}")
         return axes
 
 
@@ -323,7 +220,8 @@ class SectionCFD(AeroModel):
     cycle_tol : float
         Converged when the cycle-to-cycle change of the loads is below this (0.5 %).
     max_cycles : int
-        Cycles after which a run that has not converged raises :class:`CFDError`.
+        Cycles (the transient included) after which a run that has not converged raises
+        :class:`CFDError`.
     samples : int
         Samples per period of the section kinematics (Fourier interpolated).
     cache : path-like, "default" or None
@@ -331,6 +229,10 @@ class SectionCFD(AeroModel):
         ``~/.cache/periodic_flight/cfd``; ``None``: no cache.
     progress : bool
         tqdm progress bars (time left), when tqdm is installed.
+    average : PhaseAverage or None
+        ``None``: periodic loads (``cycle_tol``). A :class:`PhaseAverage`: loads averaged at
+        each phase over many cycles, for flows that do not become periodic (then
+        ``max_cycles`` must be at least ``transient + min_cycles``).
 
     Notes
     -----
@@ -347,6 +249,7 @@ class SectionCFD(AeroModel):
     samples: int = 512
     cache: object = _DEFAULT
     progress: bool = False
+    average: PhaseAverage | None = None
 
     symbolic = False
 
@@ -357,6 +260,11 @@ class SectionCFD(AeroModel):
             raise ValueError(f"chord={self.chord!r}; use 'mean' or 'local'")
         if not self.cycle_tol > 0 or self.max_cycles < 2 or self.samples < 16:
             raise ValueError("cycle_tol must be > 0, max_cycles >= 2 and samples >= 16")
+        if self.average is not None:
+            if not isinstance(self.average, PhaseAverage):
+                raise TypeError(f"average={self.average!r}: use None or "
+                                "cfd.PhaseAverage(transient=..., mean_tol=..., min_cycles=...)")
+            self.average.check(self.max_cycles)
         if self.grid is not None and abs(self.grid.chord - 1.0) > 1e-9:
             raise ValueError(f"grid chord is {self.grid.chord:.6g}; build it with chord=1 "
                              "(lengths are in section chords)")
@@ -408,7 +316,8 @@ class SectionCFD(AeroModel):
 
     def _settings(self, label: str) -> dict:
         return {"cycle_tol": self.cycle_tol, "max_cycles": self.max_cycles,
-                "cache_dir": self.cache_dir, "progress": self.progress, "label": label}
+                "average": self.average, "cache_dir": self.cache_dir,
+                "progress": self.progress, "label": label}
 
     def _body_samples(self, period, t, x) -> np.ndarray:
         n = self.samples
@@ -440,7 +349,7 @@ class SectionCFD(AeroModel):
 
     # -- loads --------------------------------------------------------------------------------
     def section_loads(self, wing: WingMotion, t, x) -> SectionLoads:
-        """Converged periodic loads for the periodic body motion ``x(t)``, as a result.
+        """Periodic (or phase-averaged) loads for the periodic body motion ``x(t)``, as a result.
 
         Parameters
         ----------
@@ -457,7 +366,8 @@ class SectionCFD(AeroModel):
         Raises
         ------
         CFDError
-            Not periodic within ``max_cycles`` (with the last change), or a solver failure.
+            Not periodic within ``max_cycles`` (with the last change), the phase average not
+            converged (with the standard errors), or a solver failure.
         """
         t = np.atleast_1d(np.asarray(t, dtype=float))
         geom, speed, reynolds = self._setup(wing)
@@ -473,7 +383,24 @@ class SectionCFD(AeroModel):
                                                    out["moment"]),
                             cycles=int(out["cycles"]),
                             change=float(changes[-1]) if changes.size else math.nan,
-                            changes=changes, reynolds=reynolds, geometry=geom)
+                            changes=changes, reynolds=reynolds, geometry=geom,
+                            averaged=int(out["averaged"]), stderr=out["stderr"],
+                            cycle_means=self._cycle_means(wing, geom, speed, out))
+
+    def _cycle_means(self, wing, geom, speed, out) -> np.ndarray:
+        """X_A, Z_A, M_A (N, 3) averaged over each averaged cycle's 256 compare phases.
+
+        The map from (F'_x, F'_y, M') to the body loads is linear at each phase, so it is
+        evaluated once for unit section loads.
+        """
+        force, moment = out["cycle_force"], out["cycle_moment"]
+        n = _COMPARE.size
+        if force.shape[0] == 0:
+            return np.zeros((0, 3))
+        unit = self._body_loads(wing, geom, speed, np.tile(_COMPARE, 3),
+                                np.repeat([1.0, 1j, 0.0], n), np.repeat([0.0, 0.0, 1.0], n))
+        bx, by, bm = unit[:n], unit[n:2 * n], unit[2 * n:]
+        return (force.real @ bx + force.imag @ by + moment @ bm) / n
 
     def loads_numeric(self, wing: WingMotion, t, x, xdot=None) -> np.ndarray:
         """Loads (n, 3) X_A, Z_A, M_A (SI) of the converged cycle at times ``t``.
@@ -508,7 +435,8 @@ class SectionCFD(AeroModel):
 
         Notes
         -----
-        Runs: the orbit x₀(t), and x₀(t) ± Δ_j e_j for j in (u, w, q), each until periodic;
+        Runs: the orbit x₀(t), and x₀(t) ± Δ_j e_j for j in (u, w, q), each until periodic
+        (or phase-averaged, ``average``; then mind the noise of the differences);
         ``∂L_i/∂x_j(t) = (L_i⁺(t) − L_i⁻(t)) / (2Δ_j)`` (model reference §9). Tasks carry
         sampled kinematics arrays, never CasADi objects.
         """
@@ -588,6 +516,7 @@ class SectionCFD(AeroModel):
         return results
 
     def __repr__(self) -> str:
+        avg = "" if self.average is None else f"average={self.average!r}, "
         return (f"SectionCFD(thickness={self.thickness:g}, chord={self.chord!r}, "
-                f"cycle_tol={self.cycle_tol:g}, max_cycles={self.max_cycles}, "
+                f"cycle_tol={self.cycle_tol:g}, max_cycles={self.max_cycles}, {avg}"
                 f"cache={self.cache_dir!r})")

@@ -16,8 +16,13 @@
   the FFT arithmetic);
 * ``cfd_copy_bandwidth_GBps``: the copy bandwidth itself, in cache (baseline: a 64 MB copy,
   main memory);
+* ``cfd_step_implicit_ns_per_point``: the default step (no-slip at the new time level), against
+  the lagged step above; ratio = the extra cost per step;
 * ``cfd_hover_cycle_s``: wall time of one hovering wingbeat (Re 150, ``simulate`` as the
-  ``convergence`` case runs it) on the default grid; baseline: the 20 s target.
+  ``convergence`` case runs it) on the default grid; baseline: the 20 s target;
+* ``cfd_dronefly_wingbeat_s``: the first wingbeat of the dronefly's r₂ section (Re 782) on
+  ``SectionCFD``'s default grid, implicit wall coupling; baseline: the lagged coupling in the
+  same process; ratio = speed-up (issue target: 20 s).
 
 Run ``python benchmarks/bench_cfd.py`` (OPENBLAS_NUM_THREADS=1 on shared machines).
 """
@@ -92,10 +97,10 @@ def _baseline_module():
         sys.path.remove(str(tmp))
 
 
-def _stepper(mod, nu: float):
+def _stepper(mod, nu: float, **kwargs):
     grid = mod.ellipse_grid()
     motion = mod.hovering()
-    step = mod.make_step(grid, motion, nu)
+    step = mod.make_step(grid, motion, nu, **kwargs)
     state = mod.initial_state(grid, motion)
     for _ in range(20):  # warm up the factorisations
         state = step(state)
@@ -111,16 +116,20 @@ def _time_steps(mod, grid, step, state, nu: float, steps: int) -> float:
     return (time.perf_counter() - t0) / steps
 
 
-def run(*, cycle: bool = True, rounds: int = 3, steps: int = 300) -> list[dict]:
+def run(*, cycle: bool = True, dronefly: bool = True, rounds: int = 3,
+        steps: int = 300) -> list[dict]:
     """Measure the solver; return one dict per benchmark."""
     nu = 1.0 / 150.0
-    grid, step, state = _stepper(cfd, nu)
+    # the baseline commit lags the wall vorticity: compare the same step
+    grid, step, state = _stepper(cfd, nu, wall_coupling="lagged")
+    implicit_setup = _stepper(cfd, nu)
     points = grid.shape[0] * grid.shape[1]
     old = _baseline_module()
     old_setup = None if old is None else _stepper(old, nu)
-    new_t, old_t = math.inf, math.inf
+    new_t, old_t, imp_t = math.inf, math.inf, math.inf
     for _ in range(rounds):  # interleaved, so that the load of a shared machine hits both
         new_t = min(new_t, _time_steps(cfd, grid, step, state, nu, steps))
+        imp_t = min(imp_t, _time_steps(cfd, *implicit_setup, nu, steps))
         if old_setup is not None:
             old_t = min(old_t, _time_steps(old, *old_setup, nu, steps))
     new_ns = new_t / points * 1e9
@@ -136,8 +145,17 @@ def run(*, cycle: bool = True, rounds: int = 3, steps: int = 300) -> list[dict]:
             "baseline": old_ns,
             "ratio": None if old_ns is None else old_ns / new_ns,
             "note": f"default ellipse grid {grid.shape[0]}x{grid.shape[1]}, "
-            f"{new_t * 1e3:.3f} ms a step; baseline: commit {BASELINE_COMMIT} in the same "
-            "process (ratio = speed-up)",
+            f"{new_t * 1e3:.3f} ms a step (lagged wall vorticity, as the baseline); "
+            f"baseline: commit {BASELINE_COMMIT} in the same process (ratio = speed-up)",
+        },
+        {
+            "name": "cfd_step_implicit_ns_per_point",
+            "value": imp_t / points * 1e9,
+            "unit": "ns",
+            "baseline": new_ns,
+            "ratio": imp_t / new_t,
+            "note": "the default step (no-slip at the new time level: one more Poisson solve "
+            "and the influence-matrix solve); baseline: the lagged step; ratio = cost per step",
         },
         {
             "name": "cfd_step_bandwidth_bound_ns_per_point",
@@ -174,7 +192,41 @@ def run(*, cycle: bool = True, rounds: int = 3, steps: int = 300) -> list[dict]:
                 "target of issue 5 for one wingbeat",
             }
         )
+    if dronefly:
+        out.append(_dronefly_wingbeat())
     return out
+
+
+def _dronefly_wingbeat() -> dict:
+    """One dronefly wingbeat of ``SectionCFD``'s default run, implicit against lagged coupling."""
+    import periodic_flight.flight as fl
+    from periodic_flight.aero import QuasiSteady
+
+    wing = fl.FlightModel(fl.load_insect("dronefly"), QuasiSteady()).wing_motion(
+        {"alpha_d": math.radians(32.0), "alpha_u": math.radians(32.0),
+         "phi_bar": math.radians(3.0)})
+    model = cfd.SectionCFD(cache=None)
+    run = model.section_run(wing, np.zeros((model.samples, 3)))
+    motion, period = run.kinematics.motion(), run.kinematics.period
+    times, steps = {}, {}
+    for coupling in ("implicit", "lagged"):
+        opts = cfd.SolverOptions(wall_coupling=coupling)
+        t0 = time.perf_counter()
+        res = cfd.simulate(run.grid, motion, run.nu, period, moment_point=motion.pivot,
+                           options=opts)
+        times[coupling], steps[coupling] = time.perf_counter() - t0, res.steps
+    g = run.grid
+    return {
+        "name": "cfd_dronefly_wingbeat_s",
+        "value": times["implicit"],
+        "unit": "s",
+        "baseline": times["lagged"],
+        "ratio": times["lagged"] / times["implicit"],
+        "note": f"first wingbeat from rest, alpha 32 deg, Re {1 / run.nu:.0f}, SectionCFD "
+        f"default grid {g.shape[0]}x{g.shape[1]}: {steps['implicit']} steps against "
+        f"{steps['lagged']} with the lagged wall vorticity (baseline, same process); "
+        "ratio = speed-up; target of issue 5: 20 s",
+    }
 
 
 if __name__ == "__main__":

@@ -89,7 +89,7 @@ def test_corrupt_entry_is_recomputed(tmp_path, count_solver, cached_entry, damag
 def test_resume_continues_from_the_stored_flow(tmp_path, count_solver):
     """Two cycles cached, then three asked: one more cycle, equal to three in one run.
 
-    The solver never clips its step to t_end, so chained runs take the same steps as one.
+    Each run lands on its t_end, so the reference chains runs period by period.
     """
     wing = hover_wing()
     opts = cfd.SolverOptions(min_boundary_layer_points=0, record_every=1)
@@ -110,8 +110,11 @@ def test_resume_continues_from_the_stored_flow(tmp_path, count_solver):
     np.testing.assert_array_equal(entry["samples.force"][-1], force)
     np.testing.assert_array_equal(entry["samples.moment"][-1], moment)
     motion = run.kinematics.motion()
-    whole = cfd.simulate(run.grid, motion, run.nu, 3 * period, moment_point=motion.pivot,
-                         options=opts)
+    whole = None
+    for k in range(3):  # the same runs period by period, each landing on its end
+        whole = cfd.simulate(run.grid, motion, run.nu, (k + 1) * period, t0=k * period,
+                             moment_point=motion.pivot, options=opts,
+                             initial=None if whole is None else whole.final)
     keep = whole.t >= entry["last.phase"][0] * period + 2 * period - 1e-12
     np.testing.assert_allclose(whole.force[keep], entry["last.force"], rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(whole.moment[keep], entry["last.moment"], rtol=1e-12,

@@ -4,6 +4,7 @@ Tiny grid of ``test_section`` (17 x 32 nodes, Re 50): plumbing and exactness of 
 superposition, not the flow's accuracy.
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -77,13 +78,16 @@ def test_held_body_flow_equals_uncoupled_simulate():
         f, m = cs.section_loads()
         force.append(f)
         moment.append(m)
-    assert cs.flow.steps == ref.steps
+    # simulate shortens its last one or two steps to land on t_end; up to there the steps
+    # are the same
+    assert abs(cs.flow.steps - ref.steps) <= 1 and ref.t[-1] == t_end
     every = run.options.record_every
     idx = np.unique(np.r_[0:ref.steps + 1:every, ref.steps])
-    force, moment = np.array(force)[idx], np.array(moment)[idx]
-    assert np.abs(force - ref.force).max() < 1e-12 * np.abs(ref.force).max()
-    assert np.abs(moment - ref.moment).max() < 1e-12 * np.abs(ref.moment).max()
-    np.testing.assert_allclose(cs.time, ref.t[-1] * cs.time_unit, rtol=1e-14)
+    same = ref.t < t_end - 2.0 * ref.final.dt - 1e-12
+    assert same.sum() > 10
+    force, moment = np.array(force)[idx][same], np.array(moment)[idx][same]
+    assert np.abs(force - ref.force[same]).max() < 1e-12 * np.abs(ref.force).max()
+    assert np.abs(moment - ref.moment[same]).max() < 1e-12 * np.abs(ref.moment).max()
 
 
 def test_loads_are_those_of_loads_numeric():
@@ -147,3 +151,44 @@ def test_unit_motions_are_section_kinematics():
         ref = section_kinematics(wing, np.tile(np.eye(3)[j], (model.samples, 1)), geom, speed)
         np.testing.assert_array_equal(unit.kinematics.velocity, ref.velocity)
         np.testing.assert_array_equal(unit.kinematics.omega, ref.omega)
+
+
+def test_periodic_flow_starts_a_coupled_flow_on_the_orbit(tmp_path):
+    # a periodic run ends exactly on a whole number of periods; its end state starts a
+    # coupled flow at t0 = 0 whose loads are the run's loads at the end of its last cycle
+    model = tiny_model(str(tmp_path), cycle_tol=0.5, max_cycles=6)
+    wing = hover_wing()
+    t = np.linspace(0.0, wing.period, 16, endpoint=False)
+    x = np.zeros((16, 4))
+    flow = model.periodic_flow(wing, t, x)
+    run = model.section_run(wing, np.zeros((model.samples, 3)))
+    cycles = flow.t / run.kinematics.period
+    assert cycles >= 2 and abs(cycles - round(cycles)) < 1e-12
+    cs = CoupledSection(model, wing, (0.0, 0.0, 0.0), t0=0.0, initial_flow=flow)
+    assert cs.time == 0.0
+    end = model.section_loads(wing, np.array([(1.0 - 1e-12) * wing.period]), x[:1]).loads[0]
+    np.testing.assert_allclose(cs.loads(), end, rtol=1e-6, atol=1e-9 * np.abs(end).max())
+    # a state off the period is refused
+    late = dataclasses.replace(flow, t=flow.t + 3.0 * flow.dt,
+                               frame=dataclasses.replace(flow.frame, t=flow.t + 3.0 * flow.dt))
+    with pytest.raises(ValueError, match="initial_flow"):
+        CoupledSection(model, wing, (0.0, 0.0, 0.0), t0=0.0, initial_flow=late)
+    averaged = tiny_model(None, max_cycles=20, average=cfd.PhaseAverage())
+    with pytest.raises(ValueError, match="periodic run"):
+        averaged.periodic_flow(wing, t, x)
+
+
+def test_simulate_lands_on_t_end_with_bounded_step_ratio():
+    # the last steps before t_end are shortened (one or two equal steps of at least dt/2), so
+    # a run ends exactly at t_end and the Adams-Bashforth step ratio stays within [1/2, 2]
+    g = cfd.circle_grid(n_mu=32, n_theta=32, far_field=8)
+    res = cfd.simulate(g, cfd.translation(speed=1.0), 1 / 40, 1.2345,
+                       options=cfd.SolverOptions(min_boundary_layer_points=0))
+    assert res.final.t == 1.2345
+    dts = np.diff(res.t)
+    ratio = dts[1:] / dts[:-1]
+    assert ratio.min() >= 0.5 - 1e-9 and ratio.max() <= 2.0 + 1e-9
+    cont = cfd.simulate(g, cfd.translation(speed=1.0), 1 / 40, 2.0, t0=1.2345,
+                        initial=res.final, options=cfd.SolverOptions(min_boundary_layer_points=0))
+    assert cont.final.t == 2.0
+    assert (np.diff(cont.t)[0] / dts[-1]) <= 2.0 + 1e-9

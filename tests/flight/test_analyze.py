@@ -120,9 +120,10 @@ def test_numeric_models_go_to_the_numeric_pipeline(dronefly_model, monkeypatch):
     model = dataclasses.replace(dronefly_model, aero=cfd)
     an = analyze(model, bode=False)
     assert seen["model"].aero is cfd and seen["bode"] is False
+    # the disturbance cases go to the coupled simulation of the numeric pipeline
+    assert tuple(seen["disturbances"]) == ("a", "b", "c", "d")
     # named as on the command line, and what it cannot do is said, not dropped silently
     assert an.aero == "cfd"
-    assert any("disturbance cases" in n for n in an.notes)
     assert any("nearest hover" in n for n in an.notes)
     with pytest.raises(ValueError, match="case="):
         analyze(model, disturbances="gusty")

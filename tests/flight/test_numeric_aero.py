@@ -163,6 +163,21 @@ def test_no_convergence_raises_with_history(insect):
     assert aero.calls == 1  # one numeric evaluation per iteration
 
 
+def test_start_from_a_held_body_run_reaches_the_same_hover(insect, reference_trim):
+    # seeded by ΔL of a held-body run at 35° (far from the hover at ~20°): the same hover
+    aero = _NumericOnly(TRIM_STANDIN)
+    start = {"alpha_d": np.radians(35.0), "alpha_u": np.radians(35.0),
+             "phi_bar": np.radians(3.0)}
+    h = trim_numeric(FlightModel(insect, aero), tol=1e-4, start=start)
+    assert h.residual < 1e-4
+    assert aero.calls == h.iterations + 1  # the start run is one more numeric evaluation
+    for name in h.free:
+        assert np.degrees(h.params[name] - reference_trim.params[name]) == pytest.approx(
+            0.0, abs=0.2), name
+    with pytest.raises(ValueError, match="start: unknown"):
+        trim_numeric(FlightModel(insect, aero), start={"alpha": 0.5})
+
+
 def test_base_must_be_symbolic(insect):
     with pytest.raises(ValueError, match="symbolic"):
         trim_numeric(FlightModel(insect, _NumericOnly(TRIM_STANDIN)),

@@ -167,7 +167,8 @@ class CoupledSection:
     Notes
     -----
     :meth:`advance` takes one adaptive step of the flow solver (``make_step`` with the
-    ``SectionCFD``'s options) with the body motion b(t) = b + ḃ (t − t_k) over the step;
+    ``SectionCFD``'s options, landing on every whole wingbeat as the periodic runs do) with the
+    body motion b(t) = b + ḃ (t − t_k) over the step;
     :meth:`loads` gives X_A, Z_A, M_A (SI, both wings) of the current flow. The object is a
     stepper and holds the flow state; it is not thread-safe.
 
@@ -263,7 +264,11 @@ class CoupledSection:
         rate = np.asarray(rate, dtype=float) * self.time_unit  # per solver time unit
         s = self.flow
         self.motion.hold(s.t, s.frame.angle, body, rate)
-        self.flow = self._step(s)
+        # land on every whole wingbeat, as the periodic runs do, so that a coupled flow with
+        # the body held takes the steps of SectionCFD's runs
+        period = self.wing.period / self.time_unit
+        t_stop = (math.floor(s.t / period + 1e-9) + 1) * period
+        self.flow = self._step(s, t_stop)
         return self.flow.dt * self.time_unit
 
     def section_loads(self) -> tuple[complex, float]:

@@ -394,7 +394,8 @@ def run_periodic(run: SectionRun, *, cycle_tol: float = 0.005, max_cycles: int =
         mode), ``stderr`` ((3,) relative standard errors ε of the mean F'_x, F'_y, M'; nan),
         ``drift`` ((3,); nan), ``cycle_means`` ((N, 3) per-cycle means of F'_x, F'_y, M'),
         ``cycle_force``, ``cycle_moment`` ((N, 256) samples of the averaged cycles at phases
-        j/256).
+        j/256), ``state`` (periodic mode: the :class:`FlowState` after the converged cycle,
+        the first state at or after a whole number of periods; ``None`` when averaged).
 
     Raises
     ------
@@ -434,7 +435,7 @@ def _until_periodic(runner: _Runner, cycle_tol: float, max_cycles: int) -> dict:
     return {"cycle": hist.last, "cycles": hist.cycles, "changes": hist.changes, "averaged": 0,
             "stderr": np.full(3, np.nan), "drift": np.full(3, np.nan),
             "cycle_means": np.zeros((0, 3)), "cycle_force": np.zeros((0, n), dtype=complex),
-            "cycle_moment": np.zeros((0, n))}
+            "cycle_moment": np.zeros((0, n)), "state": hist.state}
 
 
 def _until_averaged(runner: _Runner, average: PhaseAverage, max_cycles: int) -> dict:
@@ -467,4 +468,5 @@ def _until_averaged(runner: _Runner, average: PhaseAverage, max_cycles: int) -> 
         stop += 1
     return {"cycle": avg.cycle, "cycles": stop, "changes": hist.changes[:stop - 1],
             "averaged": stop - start, "stderr": avg.stderr, "drift": avg.drift,
-            "cycle_means": avg.means, "cycle_force": force, "cycle_moment": moment}
+            "cycle_means": avg.means, "cycle_force": force, "cycle_moment": moment,
+            "state": None}

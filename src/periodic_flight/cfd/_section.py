@@ -402,6 +402,38 @@ class SectionCFD(AeroModel):
         bx, by, bm = unit[:n], unit[n:2 * n], unit[2 * n:]
         return (force.real @ bx + force.imag @ by + moment @ bm) / n
 
+    def periodic_flow(self, wing: WingMotion, t, x):
+        """The flow state at the end of the converged cycle for the periodic body motion x(t).
+
+        The start of a simulation coupled with the body (model reference §12) on the orbit:
+        :class:`CoupledSection`'s ``initial_flow``. The run is the one :meth:`section_loads`
+        and :meth:`tabulate` make for the same ``t`` and ``x`` (a cache hit after them).
+
+        Parameters
+        ----------
+        wing : WingMotion
+        t, x
+            As :meth:`section_loads`.
+
+        Returns
+        -------
+        FlowState
+            In solver units; its time is the first step at or after a whole number of periods.
+
+        Raises
+        ------
+        ValueError
+            ``average`` is set: a phase-averaged flow has no periodic state to start from.
+        CFDError
+            As :meth:`section_loads`.
+        """
+        if self.average is not None:
+            raise ValueError("periodic_flow needs a periodic run (average=None): a flow that "
+                             "is only phase-averaged has no state on the periodic orbit")
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        run = self.section_run(wing, self._body_samples(wing.period, t, x))
+        return run_periodic(run, **self._settings("section"))["state"]
+
     def loads_numeric(self, wing: WingMotion, t, x, xdot=None) -> np.ndarray:
         """Loads (n, 3) X_A, Z_A, M_A (SI) of the converged cycle at times ``t``.
 

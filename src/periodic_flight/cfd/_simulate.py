@@ -272,7 +272,7 @@ def simulate(
 
     record(state)
     while state.t < t_end - 1e-12:
-        state = step(state)
+        state = step(state, t_end)
         if callback is not None:
             callback(state)
         if state.steps % opts.record_every == 0 or state.t >= t_end - 1e-12:

@@ -363,7 +363,9 @@ def make_step(
     Returns
     -------
     step : callable
-        ``step(state: FlowState) -> FlowState``, one adaptive time step.
+        ``step(state: FlowState, t_stop=None) -> FlowState``, one adaptive time step; with
+        ``t_stop`` the step is shortened (to the remaining time, or half of it when less than
+        two steps remain) so that a sequence of steps lands exactly on ``t_stop``.
 
     Raises
     ------
@@ -402,18 +404,28 @@ def make_step(
     # between threads never pairs one state's psi with another's psi_r
     last: list = [(None, None)]
 
+    def factorise(dt: float) -> tuple:
+        f_mu, f_th = _factor_adi(grid, nu, dt)
+        influence = None
+        if implicit:
+            b_wall = (0.5 * nu * dt / grid.dmu**2) / grid.S[1]
+            influence = WallInfluence(grid, poisson, f_mu, b_wall, wall)
+        return f_mu, f_th, influence
+
     def adi(level: int) -> tuple:
         if level not in factors:
-            dt = dt_max * 2.0 ** (-level / 4.0)
-            f_mu, f_th = _factor_adi(grid, nu, dt)
-            influence = None
-            if implicit:
-                b_wall = (0.5 * nu * dt / grid.dmu**2) / grid.S[1]
-                influence = WallInfluence(grid, poisson, f_mu, b_wall, wall)
-            factors[level] = (f_mu, f_th, influence)
+            factors[level] = factorise(dt_max * 2.0 ** (-level / 4.0))
         return factors[level]
 
-    def step(state: FlowState) -> FlowState:
+    landing: list = [(None, None)]  # (dt, factors) of the last step shortened to hit t_stop
+
+    def adi_exact(dt: float) -> tuple:
+        cached_dt, fac = landing[0]
+        if cached_dt is None or abs(dt - cached_dt) > 1e-9 * dt:
+            landing[0] = (dt, factorise(dt))
+        return landing[0][1]
+
+    def step(state: FlowState, t_stop: float | None = None) -> FlowState:
         t, omega, frame = state.t, state.omega, state.frame
         cached_psi, cached_rel = last[0]
         if cached_psi is state.psi:
@@ -440,7 +452,17 @@ def make_step(
             )
         level = max(0, math.ceil(4.0 * math.log2(dt_max / dt_want) - 1e-9))
         dt = dt_max * 2.0 ** (-level / 4.0)
-        f_mu, f_th, influence = adi(level)
+        t_new = None
+        remaining = None if t_stop is None else t_stop - t
+        if remaining is not None and remaining < 2.0 * dt:
+            # land on t_stop in one or two equal steps of at least dt/2, so that the step
+            # ratio of Adams-Bashforth stays within [1/2, 2] across t_stop
+            dt = remaining if remaining <= dt * (1.0 + 1e-12) else 0.5 * remaining
+            f_mu, f_th, influence = adi_exact(dt)
+            if dt == remaining or abs(remaining - dt) <= 1e-9 * dt:
+                t_new = t_stop
+        else:
+            f_mu, f_th, influence = adi(level)
 
         # rhs = dt [nu lap(omega) - sigma omega + (1 + r/2) N^n - (r/2) N^{n-1}]
         if state.convection is None:
@@ -468,7 +490,8 @@ def make_step(
         flux -= nu * (w_out - omega[-2]) / grid.dmu
         damp = float(np.dot(omega[1:-1].ravel(), sigma_area))
         gamma_out = state.circulation_out + dt * (float(flux.sum()) * grid.dtheta + damp)
-        frame_new = motion.state(t + dt)
+        t_new = t + dt if t_new is None else t_new
+        frame_new = motion.state(t_new)
         psi_f = kernel.frame_stream(frame_new)
         psi, psi_rel_new, c = _solve_flow(
             grid, poisson, new, frame_new, far_field, wall, gamma_out, lambda _: psi_f
@@ -481,7 +504,7 @@ def make_step(
             )
         last[0] = (psi, psi_rel_new)
         return FlowState(
-            t=t + dt,
+            t=t_new,
             omega=new,
             psi=psi,
             c=c,

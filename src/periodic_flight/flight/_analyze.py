@@ -502,15 +502,11 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
         from ._numeric_analyze import analyze_numeric
 
         notes = []
-        if disturbances:
-            notes.append("disturbance cases of §12 not run: with a numeric aerodynamic model "
-                         "they need the coupled simulation (flight.coupled_simulation / "
-                         "make_simulator as the simulate= hook of disturbance_response), "
-                         "started on a periodic flow")
         if nearest:
             notes.append("no nearest hover for numeric aerodynamic models: the defect-"
                          "correction trim raises TrimError if the hover does not exist")
-        an = analyze_numeric(model, hover=hover, bode=bode, progress=progress)
+        an = analyze_numeric(model, hover=hover, bode=bode, disturbances=disturbances,
+                             progress=progress)
         return dataclasses.replace(an, aero=aero_name, notes=an.notes + tuple(notes))
     if hover is None:
         say(f"{data.name}: trim ({aero_name})")

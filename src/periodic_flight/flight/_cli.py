@@ -55,8 +55,17 @@ def _analyze(args: argparse.Namespace) -> int:
     from ._trim import TrimError
 
     cases = tuple(c for c in args.cases.split(",") if c) if args.cases else ()
+    aero = args.aero
+    if aero == "cfd":
+        from ..cfd import SectionCFD
+
+        try:
+            aero = SectionCFD(cycle_tol=args.cfd_cycle_tol, max_cycles=args.cfd_max_cycles)
+        except ValueError as exc:
+            print(f"error: --cfd-cycle-tol / --cfd-max-cycles: {exc}")
+            return 2
     try:
-        an = analyze(args.insect, aero=args.aero, nearest=not args.no_nearest,
+        an = analyze(args.insect, aero=aero, nearest=not args.no_nearest,
                      disturbances=cases, bode=not args.no_bode,
                      progress=None if args.quiet else (lambda m: print(f"... {m}", flush=True)))
     except (TrimError, CFDError, ValueError) as exc:
@@ -107,6 +116,12 @@ def register(subparsers) -> None:
     a.add_argument("--aero", default="quasi-steady", choices=["quasi-steady", "cfd"],
                    help="aerodynamic model: quasi-steady (default) or cfd (2D Navier-Stokes "
                         "of the r2 section, strip similarity; minutes, cached)")
+    a.add_argument("--cfd-cycle-tol", type=float, default=0.005,
+                   help="with --aero cfd: a run is periodic when the cycle-to-cycle change of "
+                        "its loads is below this (default 0.005)")
+    a.add_argument("--cfd-max-cycles", type=int, default=30,
+                   help="with --aero cfd: wingbeats after which a run that is not periodic "
+                        "fails (default 30)")
     a.add_argument("--out", default=None, help="output folder (default out/analyze/INSECT)")
     a.add_argument("--cases", default="a,b,c,d",
                    help="disturbance cases of section 12, comma separated ('' for none)")

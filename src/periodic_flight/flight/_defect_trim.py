@@ -165,7 +165,7 @@ def trim_numeric(model: FlightModel, *, base: AeroModel | None = None, tol: floa
                  max_iter: int = 15, samples: int = SAMPLES, free=STANDARD_FREE,
                  fixed: Mapping | None = None, x0=None, params: Mapping | None = None,
                  interpolation: str = "bspline", anderson: int = 3,
-                 progress: Callable | None = None,
+                 start: Mapping | None = None, progress: Callable | None = None,
                  trim_options: Mapping | None = None) -> NumericTrimResult:
     r"""Hover of a numeric aerodynamic model by defect correction on a symbolic base model.
 
@@ -196,6 +196,11 @@ def trim_numeric(model: FlightModel, *, base: AeroModel | None = None, tol: floa
     anderson : int
         Memory m of Anderson acceleration of the iteration on ΔL (0: plain defect
         correction); see Notes.
+    start : mapping, optional
+        Kinematic parameters (rad) of a first numeric run with the body held at rest
+        (x ≡ 0), whose ΔL seeds the iteration instead of ΔL = 0: for a numeric model whose
+        hover lies far from the base model's, or whose flow is irregular at the base model's
+        hover (a 2D section flow at a small angle of attack). Not counted as an iteration.
     progress : callable, optional
         Called with a one-line message after each iteration (e.g. ``print``).
     trim_options : mapping, optional
@@ -246,6 +251,10 @@ def trim_numeric(model: FlightModel, *, base: AeroModel | None = None, tol: floa
     name = type(model.aero).__name__
     options = dict(trim_options or {})
     correction = np.zeros((phase.size, 3))
+    if start is not None:
+        correction = _start_correction(model, base, phase, start, name)
+        say(f"{insect.name}: defect correction seeded by a held-body run at "
+            + ", ".join(f"{k}={np.degrees(v):.2f}°" for k, v in dict(start).items()))
     guess_x, guess_p = x0, params
     history: list[float] = []
     grew = 0
@@ -293,6 +302,20 @@ def trim_numeric(model: FlightModel, *, base: AeroModel | None = None, tol: floa
         f"{np.array2string(np.asarray(history), precision=3)}", history,
         "raise max_iter, or use a base model whose derivatives are closer to the numeric "
         "model's (the iteration contracts by ‖1 - J_base⁻¹ J_num‖ per step)")
+
+
+def _start_correction(model: FlightModel, base, phase, start: Mapping, name: str):
+    """ΔL = numeric − base loads with the body held at rest and the kinematics ``start``."""
+    unknown = set(start) - set(model.parameters())
+    if unknown:
+        raise ValueError(f"start: unknown kinematic parameters {sorted(unknown)}; use "
+                         f"{sorted(model.parameters())} (rad)")
+    wing = model.wing_motion(dict(start))
+    t = phase * model.scales.time
+    x, xdot = np.zeros((phase.size, 4)), np.zeros((phase.size, 4))
+    numeric = check_loads(model.aero.loads_numeric(wing, t, x, xdot), phase.size, name)
+    return numeric - check_loads(base.loads_numeric(wing, t, x, xdot), phase.size,
+                                 type(base).__name__)
 
 
 def _anderson(memory: list, current, new, scale, depth: int) -> np.ndarray:

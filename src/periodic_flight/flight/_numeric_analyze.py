@@ -9,10 +9,11 @@ counterpart:
    :func:`linearize_numeric`: A(t) and B(t) with the inertial and gravity terms exact);
 3. the averaged model of §11 from held-body ±Δ runs (:func:`averaged_model_numeric`) and the
    cycle mean of A(t);
-4. the Bode comparison, as for a symbolic model.
-
-The disturbance simulations of §12 need the nonlinear equations coupled with the numeric
-model at every step; they are not run here (``disturbances`` stays empty in the summary).
+4. the disturbance cases of §12, when the model can be simulated together with the body
+   (it has ``periodic_flow``, as :class:`periodic_flight.cfd.SectionCFD`): the equations of
+   motion coupled with the flow (:func:`make_simulator`), started on the converged flow of the
+   orbit run, against the three linear models (:func:`disturbance_responses`);
+5. the Bode comparison, as for a symbolic model.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ __all__ = ["analyze_numeric"]
 def analyze_numeric(insect, aero=None, *, base=None, hover=None, delta=0.01,
                     parameter_step: float = 0.01, samples: int | None = None,
                     tol: float = 1e-4, executor=None, bode: bool = True,
-                    progress=None, trim_options=None):
+                    disturbances=(), progress=None, trim_options=None):
     r"""Trim, linearise and analyse the hover with a numeric aerodynamic model.
 
     Parameters
@@ -50,6 +51,9 @@ def analyze_numeric(insect, aero=None, *, base=None, hover=None, delta=0.01,
         ``submit``-able executor for the independent runs.
     bode : bool
         Run the Bode comparison.
+    disturbances : sequence of str
+        Cases of §12 (letters or names) to simulate coupled with the flow; needs
+        ``aero.periodic_flow`` (else a note says they were not run).
     progress : callable, optional
         Called with a short message before each stage.
     trim_options : mapping, optional
@@ -60,7 +64,7 @@ def analyze_numeric(insect, aero=None, *, base=None, hover=None, delta=0.01,
     FlightAnalysis
         ``model`` is ``FlightModel(insect, tabulated)`` (the first-order model the linear
         analysis used), ``aero`` the numeric model's class name, ``trim`` the
-        :class:`NumericTrimResult`.
+        :class:`NumericTrimResult`, ``notes`` what was not run and why.
 
     Notes
     -----
@@ -107,8 +111,26 @@ def analyze_numeric(insect, aero=None, *, base=None, hover=None, delta=0.01,
     stab = stability_analysis(tab_model, hover, sys=sys, averaged=avg)
     cmean = average(sys)
     watch.lap("linear_models")
+    responses, notes = {}, []
+    if disturbances and not callable(getattr(model.aero, "periodic_flow", None)):
+        notes.append(f"disturbance cases of §12 not run: {name} cannot be simulated coupled "
+                     "with the body (it has no periodic_flow to start from)")
+    elif disturbances:
+        from ._coupled import make_simulator
+        from ._disturbance import disturbance_responses
+        from ._numeric_aero import orbit_samples, uniform_phase
+
+        say(f"{data.name}: disturbance simulations {tuple(disturbances)} coupled with {name}")
+        t, x, _ = orbit_samples(model, hover, uniform_phase(n))  # the orbit run of ``tab``
+        flow = model.aero.periodic_flow(model.wing_motion(hover.params), t, x)
+        simulate = make_simulator(model, params=hover.params, initial_flow=flow)
+        responses = disturbance_responses(tab_model, hover, cases=tuple(disturbances),
+                                          sys=sys, averaged=avg, cycle_mean=cmean,
+                                          simulate=simulate)
+        watch.lap("disturbances")
     bode_info, bode_data = bode_stage(sys, avg, bode, say, watch, data.name)
     return FlightAnalysis(insect=data, aero=name, model=tab_model, trim=hover, sys=sys,
                           averaged=avg, cycle_mean=cmean, stability=stab,
-                          disturbances=MappingProxyType({}), bode=MappingProxyType(bode_info),
-                          timing_s=watch.timing(), _bode=bode_data)
+                          disturbances=MappingProxyType(responses),
+                          bode=MappingProxyType(bode_info), timing_s=watch.timing(),
+                          notes=tuple(notes), _bode=bode_data)

@@ -58,3 +58,11 @@ def test_analyze_a_users_own_insect(tmp_path, capsys):
     # a heavier body needs more lift: larger angles of attack than the dronefly's 19.7°
     assert s["trim"]["alpha_d_deg"] > 19.8
     assert "No published results" in (out / "report.md").read_text()
+
+
+def test_analyze_cfd_options_are_checked_before_any_run(capsys):
+    # a bad CFD setting is refused with the flag's name, before the (minutes-long) runs
+    assert main(["analyze", "dronefly", "--aero", "cfd", "--cfd-max-cycles", "1",
+                 "--quiet"]) == 2
+    out = capsys.readouterr().out
+    assert "--cfd-max-cycles" in out and "max_cycles" in out

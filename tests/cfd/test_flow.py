@@ -8,8 +8,13 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import periodic_flight.cfd as cfd
-from periodic_flight.cfd._boundary import apply_boundary
-from periodic_flight.cfd._stepping import initial_state, make_step
+from periodic_flight.cfd._stepping import (
+    contravariant_velocity,
+    convection,
+    initial_state,
+    laplacian,
+    make_step,
+)
 
 FAST = cfd.SolverOptions(min_boundary_layer_points=0)
 
@@ -104,22 +109,55 @@ def test_implicit_wall_coupling_is_stable_beyond_the_lagged_limit():
             min_boundary_layer_points=0, wall_coupling="lagged", viscous=2.0))
 
 
-def test_implicit_wall_vorticity_is_the_wall_formula_of_the_new_field():
-    # the wall row of each new state is the wall formula evaluated on that state's own ψ
-    # (no-slip at the new time level; the influence-matrix solve is exact up to round-off),
-    # also for Woods' formula, whose influence matrix has a diagonal part
-    g = cfd.ellipse_grid(n_mu=48, n_theta=64, thickness=0.15, far_field=8)
-    motion = cfd.RigidMotion(position=lambda t: 0.3 * t + 0.1j * t**2, angle=lambda t: 0.5 * t)
-    for wall in cfd.WallVorticity:
-        step = make_step(g, motion, 1 / 200, wall=wall)
-        state = initial_state(g, motion, wall=wall)
-        for _ in range(5):
-            state = step(state)
-            omega = state.omega.copy()
-            psi_rel = state.psi - state.frame.stream_function(g.z)
-            apply_boundary(g, omega, psi_rel, state.c, state.frame.omega, wall=wall)
-            scale = np.max(np.abs(omega[0]))
-            assert np.max(np.abs(state.omega[0] - omega[0])) < 1e-9 * scale
+def _cn_residual(g, nu, s0, s1):
+    """Residual of the factored Crank–Nicolson step s0 → s1 with the wall value of s1.
+
+    (1 − B_θ)(1 − B_μ)Δω = Δt[ν∇²ω⁰ + AB2 convection], Δω the change of the interior with
+    the wall row's change inside B_μ and the far-field row held (explicit outer condition);
+    written out here with the reference operators, independently of the fused kernel.
+    """
+    dt = s1.dt
+    rel = s0.psi - s0.frame.stream_function(g.z)
+    conv = convection(g, s0.omega, *contravariant_velocity(g, rel))
+    if s0.convection is not None:
+        r = dt / s0.dt
+        conv = (1 + 0.5 * r) * conv - 0.5 * r * s0.convection
+    rhs = dt * (nu * laplacian(g, s0.omega) + conv)
+    d = s1.omega - s0.omega
+    d[-1] = 0.0
+    s = g.S[1:-1]
+    b_mu, b_th = 0.5 * nu * dt / g.dmu**2 / s, 0.5 * nu * dt / g.dtheta**2 / s
+    y = d[1:-1] - b_mu * (d[2:] - 2 * d[1:-1] + d[:-2])
+    x = y - b_th * (np.roll(y, -1, 1) - 2 * y + np.roll(y, 1, 1))
+    return np.abs(x - rhs).max() / np.abs(rhs).max()
+
+
+@pytest.mark.parametrize("far_field", list(cfd.FarField))
+@pytest.mark.parametrize("wall", list(cfd.WallVorticity))
+def test_implicit_wall_vorticity_is_that_of_the_new_time_level(wall, far_field):
+    # after each step the interior satisfies Crank–Nicolson with the NEW wall value (which is
+    # the wall formula on the new ψ): no-slip at the new time level, to round-off; the lagged
+    # coupling does not (its residual is O(1)): the check can fail. Sponge off and a close
+    # far field, so that vorticity reaches the outer row (where a far-row change between the
+    # two Poisson solves once spoilt it: 1e-2)
+    # (measured: 1.5e-10 with the fix, 0.23 without it, far field 1.2 chords)
+    g = cfd.ellipse_grid(n_mu=32, n_theta=48, thickness=0.15, far_field=1.2)
+    motion = cfd.RigidMotion(position=lambda t: -(0.5 * t + 0.2j * t**2), angle=lambda t: 0.5 * t)
+    nu = 1 / 100
+    worst = {}
+    for coupling in ("implicit", "lagged"):
+        step = make_step(g, motion, nu, wall=wall, far_field=far_field, sponge=0.0,
+                         wall_coupling=coupling, dt_max=0.05)
+        s = initial_state(g, motion, wall=wall, far_field=far_field)
+        worst[coupling] = 0.0
+        while s.t < 0.7:
+            s1 = step(s, 0.7)  # the last steps are shortened to land on t = 0.7
+            worst[coupling] = max(worst[coupling], _cn_residual(g, nu, s, s1))
+            s = s1
+        assert s.t == 0.7 and s.steps > 50
+    assert worst["implicit"] < 1e-8
+    assert worst["lagged"] > 1e-2
+
 
 
 def test_rotation_about_the_leading_edge_equals_translation_of_the_centre():
@@ -241,3 +279,24 @@ def test_fused_explicit_terms_match_the_reference_stencils():
     np.testing.assert_allclose(
         ker.frame_stream(frame), frame.stream_function(g.z), rtol=1e-12, atol=1e-12
     )
+
+
+def test_a_stop_time_behind_the_flow_is_refused():
+    g = cfd.circle_grid(n_mu=16, n_theta=16, far_field=4)
+    motion = cfd.translation(speed=1.0)
+    step = make_step(g, motion, 1 / 20)
+    s = step(initial_state(g, motion))
+    for t_stop in (s.t, s.t - 0.01):
+        with pytest.raises(ValueError, match="t_stop"):
+            step(s, t_stop)
+
+
+def test_landing_takes_no_extra_step_far_from_t_zero():
+    # a whole number of full steps to t_end lands with the level's own step, also at large t
+    # (the landing tolerance is relative, 1e-9, not beaten by the rounding of t)
+    g = cfd.circle_grid(n_mu=16, n_theta=16, far_field=4)
+    opts = cfd.SolverOptions(min_boundary_layer_points=0, dt_max=0.005)
+    for t0 in (0.0, 1000.0):
+        res = cfd.simulate(g, cfd.RigidMotion(position=lambda t: 0j, angle=lambda t: 0.0),
+                           1 / 20, t0 + 0.5, t0=t0, options=opts)
+        assert res.steps == 100 and res.final.t == t0 + 0.5

@@ -48,7 +48,7 @@ class StandIn:
         self.table, self.fail_at, self.calls = table, fail_at, []
 
     def __call__(self, grid, motion, nu, t_end, *, t0=0.0, moment_point=0j, options=None,
-                 initial=None, callback=None):
+                 initial=None, callback=None, step=None):
         period = t_end - t0
         k = round(t0 / period)
         if k == self.fail_at:

@@ -212,7 +212,7 @@ def test_not_periodic_raises_with_change(shared_cache):
 
 # -- derivative runs ----------------------------------------------------------------------------
 def _linear_solver(grid, motion, nu, t_end, *, t0=0.0, moment_point=0j, options=None,
-                   initial=None, callback=None):
+                   initial=None, callback=None, step=None):
     """Fake solver: section force = V_s, moment = Ω_s (linear in the body motion)."""
     t = np.linspace(t0, t_end, 801)
     states = [motion.state(s) for s in t]

@@ -36,7 +36,7 @@ __all__ = ["SOLVER_VERSION", "CacheWarning", "RunCache", "default_cache_dir", "r
 
 #: Version of the solver and of the section driver; bump it when either changes results, so
 #: that old cache entries are no longer used.
-SOLVER_VERSION = "section-2"  # 2: no-slip at the new time level (influence matrix)
+SOLVER_VERSION = "section-3"  # 2: no-slip at the new level; 3: runs land on t_end
 
 _ENV = "PERIODIC_FLIGHT_CACHE"
 _CHECKSUM = "__checksum__"

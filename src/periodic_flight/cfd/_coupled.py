@@ -215,7 +215,7 @@ class CoupledSection:
                                  f"{ts:.6g} (t0 = {t0:.6g} s): start at the flow's time, "
                                  f"t0 = {initial_flow.t * self.time_unit:.6g} s, or a whole "
                                  "number of wingbeats from it")
-            if cycles:  # the kinematics are periodic: the same flow a whole cycle earlier
+            if cycles or initial_flow.t != ts:  # periodic kinematics: whole cycles earlier
                 initial_flow = dataclasses.replace(
                     initial_flow, t=ts, frame=dataclasses.replace(initial_flow.frame, t=ts))
             if initial_flow.omega.shape != self.grid.shape:
@@ -268,6 +268,8 @@ class CoupledSection:
         # the body held takes the steps of SectionCFD's runs
         period = self.wing.period / self.time_unit
         t_stop = (math.floor(s.t / period + 1e-9) + 1) * period
+        if t_stop - s.t < 1e-6 * period:  # a hair before a wingbeat: land on the next one
+            t_stop += period
         self.flow = self._step(s, t_stop)
         return self.flow.dt * self.time_unit
 

@@ -59,7 +59,7 @@ from ._cache import RunCache, run_key, state_from_arrays, state_to_arrays
 from ._errors import CFDError
 from ._grid import EllipticGrid
 from ._section_motion import SectionKinematics
-from ._simulate import SolverOptions, simulate
+from ._simulate import SolverOptions, simulate, stepper
 
 __all__ = ["PhaseAverage", "SectionRun", "cycle_change", "mean_statistics", "run_periodic"]
 
@@ -326,6 +326,7 @@ class _Runner:
         self.period = run.kinematics.period
         self.progress, self.max_cycles, self.label = progress, max_cycles, label
         self.bar = None
+        self.step = None  # one step function for all cycles: its factorisations are kept
 
     def advance(self) -> None:
         hist, period = self.hist, self.period
@@ -336,9 +337,12 @@ class _Runner:
         if self.bar is not None:
             def callback(s, _bar=self.bar):
                 _bar.update(max(0.0, min(s.t, _bar.total) - _bar.n))
+        if self.step is None:
+            self.step = stepper(self.run.grid, self.motion, self.run.nu, self.run.options)
         res = simulate(self.run.grid, self.motion, self.run.nu, (hist.cycles + 1) * period,
                        t0=hist.cycles * period, moment_point=self.motion.pivot,
-                       options=self.run.options, initial=hist.state, callback=callback)
+                       options=self.run.options, initial=hist.state, callback=callback,
+                       step=self.step)
         new = _Cycle((res.t - hist.cycles * period) / period, res.force, res.moment)
         if hist.last is not None:
             hist.changes.append(cycle_change(new, hist.last))
@@ -395,7 +399,7 @@ def run_periodic(run: SectionRun, *, cycle_tol: float = 0.005, max_cycles: int =
         ``drift`` ((3,); nan), ``cycle_means`` ((N, 3) per-cycle means of F'_x, F'_y, M'),
         ``cycle_force``, ``cycle_moment`` ((N, 256) samples of the averaged cycles at phases
         j/256), ``state`` (periodic mode: the :class:`FlowState` after the converged cycle,
-        the first state at or after a whole number of periods; ``None`` when averaged).
+        at exactly a whole number of periods; ``None`` when averaged).
 
     Raises
     ------

@@ -418,7 +418,7 @@ class SectionCFD(AeroModel):
         Returns
         -------
         FlowState
-            In solver units; its time is the first step at or after a whole number of periods.
+            In solver units; its time is a whole number of periods (runs land on them).
 
         Raises
         ------

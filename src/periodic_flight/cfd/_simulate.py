@@ -20,7 +20,7 @@ from ._grid import EllipticGrid
 from ._motion import RigidMotion
 from ._stepping import FlowState, initial_state, make_step
 
-__all__ = ["SolverOptions", "FlowResult", "simulate", "check_resolution"]
+__all__ = ["SolverOptions", "FlowResult", "simulate", "check_resolution", "stepper"]
 
 
 @dataclass(frozen=True)
@@ -169,6 +169,20 @@ def check_resolution(grid: EllipticGrid, reynolds: float, min_points: float = 3.
         )
 
 
+def stepper(grid: EllipticGrid, motion: RigidMotion, nu: float,
+            options: SolverOptions | None = None) -> Callable:
+    """The adaptive step of :func:`simulate` (``make_step`` with ``options``).
+
+    Build it once and pass it to successive :func:`simulate` calls of the same grid, motion,
+    viscosity and options (``step=``) to keep its factorisations (one per step size, each
+    with an n_θ-column influence matrix) from one call to the next.
+    """
+    opts = SolverOptions() if options is None else options
+    return make_step(grid, motion, nu, cfl=opts.cfl, viscous=opts.viscous,
+                     max_cfl=opts.max_cfl, dt_max=opts.dt_max, far_field=opts.far_field,
+                     wall=opts.wall, sponge=opts.sponge, wall_coupling=opts.wall_coupling)
+
+
 def simulate(
     grid: EllipticGrid,
     motion: RigidMotion,
@@ -180,6 +194,7 @@ def simulate(
     options: SolverOptions | None = None,
     initial: FlowState | None = None,
     callback: Callable[[FlowState], None] | None = None,
+    step: Callable | None = None,
 ) -> FlowResult:
     r"""Simulate the 2D incompressible flow around a section in prescribed rigid motion.
 
@@ -203,6 +218,9 @@ def simulate(
         Continue from this state (e.g. ``result.final`` of an earlier run).
     callback : callable or None
         Called with every new :class:`FlowState` (progress, snapshots).
+    step : callable or None
+        A :func:`stepper` of the same grid, motion, ``nu`` and options, reused across calls;
+        default: built here.
 
     Returns
     -------
@@ -239,19 +257,7 @@ def simulate(
     opts = SolverOptions() if options is None else options
     speed = motion.max_speed(max(t_end, t0 + 1e-9), chord=grid.chord)
     check_resolution(grid, speed * grid.chord / nu, opts.min_boundary_layer_points)
-    step = make_step(
-        grid,
-        motion,
-        nu,
-        cfl=opts.cfl,
-        viscous=opts.viscous,
-        max_cfl=opts.max_cfl,
-        dt_max=opts.dt_max,
-        far_field=opts.far_field,
-        wall=opts.wall,
-        sponge=opts.sponge,
-        wall_coupling=opts.wall_coupling,
-    )
+    step = stepper(grid, motion, nu, opts) if step is None else step
     state = (
         initial_state(grid, motion, t0=t0, far_field=opts.far_field, wall=opts.wall)
         if initial is None

@@ -344,7 +344,8 @@ def make_step(
     max_cfl : float
         A step whose CFL number, evaluated after it, exceeds this raises :class:`CFDError`.
     dt_max : float or None
-        Largest step; default 0.05 chord (for unit speeds). Capped by the viscous limit.
+        Largest step; default 0.05 chord (for unit speeds). With the lagged coupling, capped
+        by the viscous limit.
     dt_min : float or None
         Smallest step; a flow needing a smaller one is blowing up and raises. Default
         ``dt_max * 2**-20``.
@@ -454,13 +455,23 @@ def make_step(
         dt = dt_max * 2.0 ** (-level / 4.0)
         t_new = None
         remaining = None if t_stop is None else t_stop - t
-        if remaining is not None and remaining < 2.0 * dt:
+        if remaining is not None and not remaining > 0.0:
+            raise ValueError(f"t_stop = {t_stop!r} is not after the state's time t = {t!r}: "
+                             "give a t_stop ahead of the flow")
+        if remaining is not None and remaining < 2.0 * dt * (1.0 - 1e-9):
             # land on t_stop in one or two equal steps of at least dt/2, so that the step
             # ratio of Adams-Bashforth stays within [1/2, 2] across t_stop
-            dt = remaining if remaining <= dt * (1.0 + 1e-12) else 0.5 * remaining
-            f_mu, f_th, influence = adi_exact(dt)
-            if dt == remaining or abs(remaining - dt) <= 1e-9 * dt:
-                t_new = t_stop
+            t_new = t_stop
+            if remaining <= dt * (1.0 + 1e-9):
+                if remaining < dt * (1.0 - 1e-9):
+                    dt = remaining
+                    f_mu, f_th, influence = adi_exact(dt)
+                else:  # a full step lands (to rounding): the level's factors
+                    f_mu, f_th, influence = adi(level)
+            else:
+                dt = 0.5 * remaining
+                t_new = None
+                f_mu, f_th, influence = adi_exact(dt)
         else:
             f_mu, f_th, influence = adi(level)
 
@@ -499,6 +510,9 @@ def make_step(
         if influence is not None:  # no-slip at the new time level (``_wall_coupling``)
             d_wall = influence.increment(new[0] - omega[0])
             new[1:-1] += influence.G * d_wall
+            # the far-field row as in the first solve (K holds it fixed; the outer condition
+            # stays explicit, set again from the final ψ)
+            new[-1] = omega[-1]
             psi, psi_rel_new, c = _solve_flow(
                 grid, poisson, new, frame_new, far_field, wall, gamma_out, lambda _: psi_f
             )

@@ -364,7 +364,7 @@ class _Runner:
 
 
 # -- the driver ---------------------------------------------------------------------------------
-def run_periodic(run: SectionRun, *, cycle_tol: float = 0.005, max_cycles: int = 10,
+def run_periodic(run: SectionRun, *, cycle_tol: float = 0.005, max_cycles: int = 30,
                  average: PhaseAverage | None = None, cache_dir=None, progress: bool = False,
                  label: str = "section") -> dict:
     """Run the section flow cycle after cycle until periodic, or phase-average it; use the cache.

@@ -221,7 +221,8 @@ class SectionCFD(AeroModel):
         Converged when the cycle-to-cycle change of the loads is below this (0.5 %).
     max_cycles : int
         Cycles (the transient included) after which a run that has not converged raises
-        :class:`CFDError`.
+        :class:`CFDError` (30: the dronefly's section at Re 100 needs 14-18 cycles to change
+        by less than 0.5 %).
     samples : int
         Samples per period of the section kinematics (Fourier interpolated).
     cache : path-like, "default" or None
@@ -245,7 +246,7 @@ class SectionCFD(AeroModel):
     grid: EllipticGrid | None = None
     options: SolverOptions | None = None
     cycle_tol: float = 0.005
-    max_cycles: int = 10
+    max_cycles: int = 30
     samples: int = 512
     cache: object = _DEFAULT
     progress: bool = False

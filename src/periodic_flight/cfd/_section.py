@@ -536,17 +536,54 @@ class SectionCFD(AeroModel):
             raise ValueError(f"delta must be positive (Δu, Δw, Δq), got {d}")
         return d
 
+    def loads_many(self, calls, *, executor: Executor | None = None) -> list[np.ndarray]:
+        """:meth:`loads_numeric` of several independent cases, run in parallel.
+
+        Parameters
+        ----------
+        calls : sequence of tuples
+            ``(wing, t, x)`` or ``(wing, t, x, xdot)``, as :meth:`loads_numeric` takes them
+            (each its own kinematics and body motion).
+        executor : concurrent.futures.Executor or None
+            As in :meth:`tabulate` (default: a process pool over the cores).
+
+        Returns
+        -------
+        list of (n, 3) ndarray
+            X_A, Z_A, M_A (SI) of each call, in order.
+
+        Notes
+        -----
+        The tasks carry the sampled section runs (arrays), not the wings, so the wing motions
+        need not be picklable; the flight module's numeric pipeline uses this method for its
+        held-body and kinematic-parameter runs.
+        """
+        specs, phases, maps = [], [], []
+        for k, call in enumerate(calls):
+            wing, t, x = call[:3]
+            t = np.atleast_1d(np.asarray(t, dtype=float))
+            specs.append((self.section_run(wing, self._body_samples(wing.period, t, x)),
+                          self._settings(f"run {k + 1}")))
+            phases.append(np.mod(t / wing.period, 1.0))
+            maps.append((wing, *self._setup(wing)[:2]))
+        results = self._submit(specs, phases, executor)
+        return [self._body_loads(wing, geom, speed, ph, r["force"], r["moment"])
+                for (wing, geom, speed), ph, r in zip(maps, phases, results)]
+
     def _map(self, wing, runs, phase, executor) -> list[dict]:
         specs = [(self.section_run(wing, body), self._settings(label)) for label, body in runs]
+        return self._submit(specs, [phase] * len(specs), executor)
+
+    @staticmethod
+    def _submit(specs, phases, executor) -> list[dict]:
         if executor is None:
             workers = max(1, min(len(specs), os.cpu_count() or 1))
             with ProcessPoolExecutor(max_workers=workers) as pool:
-                results = [f.result() for f in
-                           [pool.submit(_execute, run, s, phase) for run, s in specs]]
-        else:
-            futures = [executor.submit(_execute, run, s, phase) for run, s in specs]
-            results = [f.result() for f in futures]
-        return results
+                futures = [pool.submit(_execute, run, s, ph)
+                           for (run, s), ph in zip(specs, phases)]
+                return [f.result() for f in futures]
+        futures = [executor.submit(_execute, run, s, ph) for (run, s), ph in zip(specs, phases)]
+        return [f.result() for f in futures]
 
     def __repr__(self) -> str:
         avg = "" if self.average is None else f"average={self.average!r}, "

@@ -130,7 +130,15 @@ def orbit_samples(model: FlightModel, trim, phase):
 
 
 def run_all(fun, calls, executor=None) -> list:
-    """``[fun(*args) for args in calls]``, through ``executor.submit`` if one is given."""
+    """``[fun(*args) for args in calls]``, through ``executor.submit`` if one is given.
+
+    For ``fun = aero.loads_numeric`` of a model with a ``loads_many(calls, executor=...)``
+    method (``cfd.SectionCFD``: parallel runs that ship arrays, not the unpicklable wing
+    motions), that method runs them all.
+    """
+    many = getattr(getattr(fun, "__self__", None), "loads_many", None)
+    if callable(many) and getattr(fun, "__name__", "") == "loads_numeric":
+        return [np.asarray(v, dtype=float) for v in many(list(calls), executor=executor)]
     if executor is None:
         return [np.asarray(fun(*args), dtype=float) for args in calls]
     futures = [executor.submit(fun, *args) for args in calls]

@@ -1,10 +1,10 @@
 """The numeric analysis with the real section flow, end to end, on a tiny grid (plumbing).
 
 Tiny grid (25 x 48 nodes, thickness 0.3; the Re-100 demonstration insect), two cycles per
-run, the hover given (the quasi-steady trim): not the flow's accuracy, but that every stage of ``analyze_numeric`` runs on
-``SectionCFD``: ±Δ runs, kinematic-parameter and held-body runs in worker processes
-(``loads_many``), and the §12 cases simulated coupled with the flow, started on the orbit
-run's periodic flow.
+run, the hover given (the quasi-steady trim): not the flow's accuracy, but that every stage
+of ``analyze_numeric`` runs on ``SectionCFD``: ±Δ runs, kinematic-parameter and held-body runs
+in worker processes (``loads_many``), and the §12 cases simulated coupled with the flow,
+started on the orbit run's periodic flow.
 """
 
 from pathlib import Path

@@ -32,7 +32,7 @@ number only: min(Δt_max, CFL / max(|U^μ|/Δμ + |U^θ|/Δθ)), rounded down to
 Δt_max · 2^{−k/4} so that the factorisations are reused as the motion changes. The option
 ``wall_coupling="lagged"`` takes ω₀ from ψ of the step just taken instead, which is stable only
 for Δt ≲ Δn²/ν (Δn the smallest wall-normal spacing; the ``viscous`` limit, 0.5 by default);
-at the dronefly's Re 782 that limit is 3.4 times shorter than the CFL step.
+at the dronefly's Re 782 it takes 2.4 times as many steps per wingbeat (28,779 against 12,060).
 
 Implementation: ``make_step`` evaluates convection, diffusion and sponge in one fused pass
 (:func:`_explicit_terms`) that shares the differences of ω between the upwind stencil and the

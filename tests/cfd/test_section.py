@@ -277,16 +277,14 @@ def test_tabulate_in_worker_processes_matches_serial(shared_cache, tmp_path):
 
 def test_loads_many_equals_loads_numeric_case_by_case(tmp_path):
     # several cases with different kinematics (the wing motions are closures: not picklable)
-    # in worker processes, through the flight pipeline's run_all, equal the in-process calls
-    from periodic_flight.flight._numeric_aero import run_all
-
+    # in worker processes equal the in-process calls
     wings = [hover_wing(), hover_wing(alpha=math.radians(30))]
     body = np.zeros((32, 4))
     body[:, 0] = 0.1
     calls = [(wings[0], T, REST), (wings[1], T, body)]
     model = tiny_model(tmp_path)
     with ProcessPoolExecutor(2) as pool:
-        many = run_all(model.loads_numeric, calls, executor=pool)
+        many = model.loads_many(calls, executor=pool)
     one = [tiny_model(None).loads_numeric(*c) for c in calls]
     for a, b in zip(many, one):
         np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-16)

@@ -28,12 +28,12 @@ from ._motion import RigidMotion as RigidMotion
 from ._motion import hovering as hovering
 from ._motion import translation as translation
 from ._periodic_run import PhaseAverage as PhaseAverage
+from ._periodic_run import SectionRun as SectionRun
 from ._periodic_run import mean_statistics as mean_statistics
 from ._poisson import make_poisson as make_poisson
 from ._section import MeanDerivatives as MeanDerivatives
 from ._section import SectionCFD as SectionCFD
 from ._section import SectionLoads as SectionLoads
-from ._section import SectionRun as SectionRun
 from ._section_motion import SectionKinematics as SectionKinematics
 from ._section_motion import StripGeometry as StripGeometry
 from ._section_motion import section_kinematics as section_kinematics
@@ -42,6 +42,7 @@ from ._simulate import FlowResult as FlowResult
 from ._simulate import SolverOptions as SolverOptions
 from ._simulate import check_resolution as check_resolution
 from ._simulate import simulate as simulate
+from ._simulate import stepper as stepper
 from ._stepping import FlowState as FlowState
 from ._stepping import initial_state as initial_state
 from ._stepping import make_step as make_step

@@ -28,7 +28,7 @@ import numpy as np
 
 from ._grid import EllipticGrid
 
-__all__ = ["FarField", "WallVorticity", "apply_boundary"]
+__all__ = ["FarField", "WallVorticity", "apply_boundary", "wall_vorticity"]
 
 
 class WallVorticity(Enum):
@@ -47,6 +47,34 @@ class FarField(Enum):
     ZERO = "zero"
     #: ω = 0 where the relative flow enters, ∂ω/∂μ = 0 where it leaves.
     CONVECTIVE = "convective"
+
+
+def wall_vorticity(grid: EllipticGrid, psi1: np.ndarray, omega1: np.ndarray,
+                   rotation: float, wall: WallVorticity = WallVorticity.THOM) -> np.ndarray:
+    """Thom's or Woods' wall vorticity (module docstring) from the first row off the wall.
+
+    Parameters
+    ----------
+    grid : EllipticGrid
+    psi1 : (n_theta,) ndarray
+        ψ_{r,1} − C, the relative stream function one node off the wall minus its wall value.
+    omega1 : (n_theta,) ndarray
+        ω₁ (used by Woods' formula only).
+    rotation : float
+        Ω of the wing frame. With Ω = 0 the formula is linear in (psi1, omega1), the form the
+        influence matrix of ``_wall_coupling`` uses.
+    wall : WallVorticity
+
+    Returns
+    -------
+    (n_theta,) ndarray
+        ω₀.
+    """
+    s0 = grid.S[0]
+    if wall is WallVorticity.THOM:
+        return -2.0 * psi1 / (s0 * grid.dmu**2) + 2.0 * rotation
+    return (-3.0 * psi1 / (s0 * grid.dmu**2) - 0.5 * (grid.S[1] / s0) * (omega1 - 2.0 * rotation)
+            + 2.0 * rotation)
 
 
 def apply_boundary(
@@ -87,15 +115,7 @@ def apply_boundary(
     velocity U^μ = ∂ψ_r/∂θ / S, estimated one node inside, decides inflow (ω = 0) or outflow
     (ω_N = ω_{N−1}).
     """
-    S0 = grid.S[0]
-    if wall is WallVorticity.THOM:
-        omega[0] = -2.0 * (psi_rel[1] - c) / (S0 * grid.dmu**2) + 2.0 * rotation
-    else:
-        omega[0] = (
-            -3.0 * (psi_rel[1] - c) / (S0 * grid.dmu**2)
-            - 0.5 * (grid.S[1] / S0) * (omega[1] - 2.0 * rotation)
-            + 2.0 * rotation
-        )
+    omega[0] = wall_vorticity(grid, psi_rel[1] - c, omega[1], rotation, wall)
     if far_field is FarField.ZERO:
         omega[-1] = 0.0
     else:

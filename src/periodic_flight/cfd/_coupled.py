@@ -41,8 +41,8 @@ from ._forces import surface_loads
 from ._motion import FrameState
 from ._section import SectionCFD
 from ._section_motion import SectionMotion
-from ._simulate import check_resolution
-from ._stepping import FlowState, initial_state, make_step
+from ._simulate import check_resolution, stepper
+from ._stepping import FlowState, initial_state
 
 __all__ = ["CoupledSection", "DrivenSectionMotion"]
 
@@ -227,10 +227,7 @@ class CoupledSection:
         check_resolution(self.grid, self.motion.max_speed() / self.nu,
                          opts.min_boundary_layer_points)
         self.flow = state
-        self._step = make_step(self.grid, self.motion, self.nu, cfl=opts.cfl,
-                               viscous=opts.viscous, max_cfl=opts.max_cfl, dt_max=opts.dt_max,
-                               far_field=opts.far_field, wall=opts.wall, sponge=opts.sponge,
-                               wall_coupling=opts.wall_coupling)
+        self._step = stepper(self.grid, self.motion, self.nu, opts)
 
     def __repr__(self) -> str:
         return (f"CoupledSection(t={self.time:.6g} s, {self.flow.steps} steps, "

@@ -33,14 +33,7 @@ from ..aero import AeroModel, Tabulated, WingMotion
 from ._cache import RunCache
 from ._errors import CFDError
 from ._grid import EllipticGrid, ellipse_grid
-from ._periodic_run import _COMPARE as _COMPARE
-from ._periodic_run import PhaseAverage, SectionRun, mean_statistics, run_periodic
-from ._periodic_run import _Cycle as _Cycle
-from ._periodic_run import _load_entry as _load_entry
-from ._periodic_run import _progress_bar as _progress_bar
-from ._periodic_run import _rel as _rel
-from ._periodic_run import cycle_change as cycle_change
-from ._section_motion import SectionKinematics as SectionKinematics
+from ._periodic_run import _COMPARE, PhaseAverage, SectionRun, mean_statistics, run_periodic
 from ._section_motion import (
     StripGeometry,
     reference_speed,
@@ -50,8 +43,7 @@ from ._section_motion import (
 )
 from ._simulate import SolverOptions, check_resolution
 
-__all__ = ["MeanDerivatives", "PhaseAverage", "SectionCFD", "SectionLoads", "SectionRun",
-           "run_periodic"]
+__all__ = ["MeanDerivatives", "SectionCFD", "SectionLoads"]
 
 _DEFAULT = "default"
 _VARIABLES = ("u", "w", "q")

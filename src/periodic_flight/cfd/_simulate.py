@@ -176,6 +176,31 @@ def stepper(grid: EllipticGrid, motion: RigidMotion, nu: float,
     Build it once and pass it to successive :func:`simulate` calls of the same grid, motion,
     viscosity and options (``step=``) to keep its factorisations (one per step size, each
     with an n_θ-column influence matrix) from one call to the next.
+
+    Parameters
+    ----------
+    grid : EllipticGrid
+    motion : RigidMotion
+    nu : float
+        Kinematic viscosity.
+    options : SolverOptions or None
+        Numerical options (default ``SolverOptions()``).
+
+    Returns
+    -------
+    callable
+        ``step(state, t_stop=None) -> FlowState`` (see ``make_step``).
+
+    Examples
+    --------
+    >>> import periodic_flight.cfd as cfd
+    >>> g = cfd.circle_grid(n_mu=32, n_theta=32, far_field=8)
+    >>> motion = cfd.translation(speed=1.0)
+    >>> step = cfd.stepper(g, motion, 1 / 20)
+    >>> a = cfd.simulate(g, motion, 1 / 20, 0.1, step=step)
+    >>> b = cfd.simulate(g, motion, 1 / 20, 0.2, t0=0.1, initial=a.final, step=step)
+    >>> b.final.t
+    0.2
     """
     opts = SolverOptions() if options is None else options
     return make_step(grid, motion, nu, cfl=opts.cfl, viscous=opts.viscous,
@@ -225,6 +250,8 @@ def simulate(
     Returns
     -------
     FlowResult
+        Ends exactly at ``t_end``: the last one or two steps are shortened (equal, at least
+        half a regular step each) to land on it, so that chained runs end on the times asked.
 
     Raises
     ------

@@ -421,8 +421,7 @@ def make_step(
     landing: list = [(None, None)]  # (dt, factors) of the last step shortened to hit t_stop
 
     def adi_exact(dt: float) -> tuple:
-        cached_dt, fac = landing[0]
-        if cached_dt is None or abs(dt - cached_dt) > 1e-9 * dt:
+        if landing[0][0] is None or abs(dt - landing[0][0]) > 1e-9 * dt:
             landing[0] = (dt, factorise(dt))
         return landing[0][1]
 
@@ -452,28 +451,23 @@ def make_step(
                 t,
             )
         level = max(0, math.ceil(4.0 * math.log2(dt_max / dt_want) - 1e-9))
-        dt = dt_max * 2.0 ** (-level / 4.0)
-        t_new = None
-        remaining = None if t_stop is None else t_stop - t
-        if remaining is not None and not remaining > 0.0:
-            raise ValueError(f"t_stop = {t_stop!r} is not after the state's time t = {t!r}: "
-                             "give a t_stop ahead of the flow")
-        if remaining is not None and remaining < 2.0 * dt * (1.0 - 1e-9):
-            # land on t_stop in one or two equal steps of at least dt/2, so that the step
-            # ratio of Adams-Bashforth stays within [1/2, 2] across t_stop
-            t_new = t_stop
-            if remaining <= dt * (1.0 + 1e-9):
+        dt = level_dt = dt_max * 2.0 ** (-level / 4.0)
+        # landing on t_stop: the last one or two steps equal, at least dt/2 each, so that the
+        # Adams-Bashforth step ratio stays within [1/2, 2] across t_stop
+        t_new = t + dt
+        if t_stop is not None:
+            remaining = t_stop - t
+            if not remaining > 0.0:
+                raise ValueError(f"t_stop = {t_stop!r} is not after the state's time t = "
+                                 f"{t!r}: give a t_stop ahead of the flow")
+            if remaining <= dt * (1.0 + 1e-9):  # the last step: exactly onto t_stop
+                t_new = t_stop
                 if remaining < dt * (1.0 - 1e-9):
                     dt = remaining
-                    f_mu, f_th, influence = adi_exact(dt)
-                else:  # a full step lands (to rounding): the level's factors
-                    f_mu, f_th, influence = adi(level)
-            else:
+            elif remaining < 2.0 * dt * (1.0 - 1e-9):  # two equal halves
                 dt = 0.5 * remaining
-                t_new = None
-                f_mu, f_th, influence = adi_exact(dt)
-        else:
-            f_mu, f_th, influence = adi(level)
+                t_new = t + dt
+        f_mu, f_th, influence = adi(level) if dt == level_dt else adi_exact(dt)
 
         # rhs = dt [nu lap(omega) - sigma omega + (1 + r/2) N^n - (r/2) N^{n-1}]
         if state.convection is None:
@@ -501,7 +495,6 @@ def make_step(
         flux -= nu * (w_out - omega[-2]) / grid.dmu
         damp = float(np.dot(omega[1:-1].ravel(), sigma_area))
         gamma_out = state.circulation_out + dt * (float(flux.sum()) * grid.dtheta + damp)
-        t_new = t + dt if t_new is None else t_new
         frame_new = motion.state(t_new)
         psi_f = kernel.frame_stream(frame_new)
         psi, psi_rel_new, c = _solve_flow(

@@ -22,7 +22,8 @@ Woods) is affine in (ψ_{r,1} − C, ω₁), so the new wall vorticity is
     \omega_0^{n+1} = \omega_0^{*} + K\,\delta, \qquad K = W\,P\,G ,
 
 with ω₀* the wall formula evaluated on the provisional field (δ = 0), P the Poisson solve
-(zero wall data and far-field slope) and W the linear part of the wall formula. Requiring
+(zero wall data and far-field slope) and W the linear part of the wall formula
+(``_boundary.wall_vorticity`` at Ω = 0). Requiring
 ω₀^{n+1} = ω₀ⁿ + δ gives the n_θ × n_θ system
 
 .. math::
@@ -41,20 +42,11 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import lu_factor, lu_solve
 
-from ._boundary import WallVorticity
+from ._boundary import WallVorticity, wall_vorticity
 from ._grid import EllipticGrid
 from ._tridiagonal import solve_lines
 
 __all__ = ["WallInfluence"]
-
-
-def wall_linear(grid: EllipticGrid, dpsi1: np.ndarray, domega1: np.ndarray,
-                wall: WallVorticity) -> np.ndarray:
-    """Linear part W of the wall formula: the wall-vorticity change from (Δ(ψ_r,1 − C), Δω₁)."""
-    s0 = grid.S[0]
-    if wall is WallVorticity.THOM:
-        return -2.0 * dpsi1 / (s0 * grid.dmu**2)
-    return -3.0 * dpsi1 / (s0 * grid.dmu**2) - 0.5 * (grid.S[1] / s0) * domega1
 
 
 class WallInfluence:
@@ -83,7 +75,7 @@ class WallInfluence:
         for j in range(n_th):
             field[1:-1, j] = self.G[:, j]
             psi, c = poisson(field, zeros, 0.0)
-            K[:, j] = wall_linear(grid, psi[1] - c, field[1], wall)
+            K[:, j] = wall_vorticity(grid, psi[1] - c, field[1], 0.0, wall)  # linear at Ω = 0
             field[1:-1, j] = 0.0
         self.K = K
         self._lu = lu_factor(np.eye(n_th) - K)

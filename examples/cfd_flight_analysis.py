@@ -23,7 +23,6 @@ matplotlib.use("Agg")
 
 import periodic_flight.cfd as cfd  # noqa: E402
 import periodic_flight.flight as fl  # noqa: E402
-from periodic_flight.flight._numeric_analyze import analyze_numeric  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -42,7 +41,7 @@ def main():
                      (math.radians(float(v)) for v in args.start.split(","))))
     aero = cfd.SectionCFD(max_cycles=args.max_cycles, progress=True)
     model = fl.FlightModel(fl.load_insect(args.insect), aero)
-    an = analyze_numeric(model, trim_options={"start": start},
+    an = fl.analyze_numeric(model, trim_options={"start": start},
                          disturbances=tuple(c for c in args.cases.split(",") if c),
                          progress=lambda msg: print(f"... {msg}", flush=True))
     paths = an.write(args.out)

@@ -129,20 +129,22 @@ def orbit_samples(model: FlightModel, trim, phase):
     return sc.time * phase, (state * xs).T, (state * xd / sc.time).T
 
 
-def run_all(fun, calls, executor=None) -> list:
-    """``[fun(*args) for args in calls]``, through ``executor.submit`` if one is given.
+def run_loads(aero, calls, executor=None) -> list:
+    """``aero.loads_numeric(*args)`` for each of ``calls``, as float arrays.
 
-    For ``fun = aero.loads_numeric`` of a model with a ``loads_many(calls, executor=...)``
-    method (``cfd.SectionCFD``: parallel runs that ship arrays, not the unpicklable wing
-    motions), that method runs them all.
+    Through ``aero.loads_many(calls, executor=...)`` when the model has it
+    (``cfd.SectionCFD``: parallel runs that ship arrays, not the unpicklable wing motions),
+    else through ``executor.submit`` if one is given, else one after the other.
     """
-    many = getattr(getattr(fun, "__self__", None), "loads_many", None)
-    if callable(many) and getattr(fun, "__name__", "") == "loads_numeric":
-        return [np.asarray(v, dtype=float) for v in many(list(calls), executor=executor)]
-    if executor is None:
-        return [np.asarray(fun(*args), dtype=float) for args in calls]
-    futures = [executor.submit(fun, *args) for args in calls]
-    return [np.asarray(f.result(), dtype=float) for f in futures]
+    calls = list(calls)
+    if callable(getattr(aero, "loads_many", None)):
+        out = aero.loads_many(calls, executor=executor)
+    elif executor is None:
+        out = [aero.loads_numeric(*args) for args in calls]
+    else:
+        out = [f.result() for f in [executor.submit(aero.loads_numeric, *args)
+                                    for args in calls]]
+    return [np.asarray(v, dtype=float) for v in out]
 
 
 def check_loads(loads, n, who) -> np.ndarray:
@@ -229,7 +231,7 @@ def tabulated_model(model: FlightModel, trim, *, delta=0.01, samples: int = SAMP
             xj[:, j] += sign * d[j]
             calls.append((wing, t, xj, xdot))
     name = type(aero).__name__
-    out = [check_loads(v, phase.size, name) for v in run_all(aero.loads_numeric, calls, executor)]
+    out = [check_loads(v, phase.size, name) for v in run_loads(aero, calls, executor)]
     D = np.stack([(out[1 + 2 * j] - out[2 + 2 * j]) / (2.0 * d[j]) for j in range(3)], axis=2)
     return Tabulated(phase=phase, orbit_loads=out[0], orbit=x[:, :3], derivatives=D,
                      period=wing.period, interpolation=interpolation)
@@ -260,7 +262,7 @@ def parameter_derivatives(model: FlightModel, params, names, t, x, xdot, *, step
     calls = parameter_calls(model, params, names, step, t, x, xdot)
     who = type(model.aero).__name__
     out = [check_loads(v, np.size(t), who)
-           for v in run_all(model.aero.loads_numeric, calls, executor)]
+           for v in run_loads(model.aero, calls, executor)]
     if not names:
         return np.zeros((np.size(t), 3, 0))
     return np.stack([(out[2 * k] - out[2 * k + 1]) / (2.0 * step) for k in range(len(names))],

@@ -22,7 +22,7 @@ from ..aero import NoAerodynamics
 from ._averaged import AveragedDerivatives, averaged_derivatives
 from ._eom import FlightModel
 from ._hover import _wingbeat_quadrature
-from ._numeric_aero import check_loads, delta_si, parameter_calls, run_all
+from ._numeric_aero import check_loads, delta_si, parameter_calls, run_loads
 
 __all__ = ["averaged_derivatives_numeric", "averaged_model_numeric"]
 
@@ -85,7 +85,7 @@ def averaged_derivatives_numeric(model: FlightModel, trim, *,
             calls.append((wing0, t, x, xdot))
     calls += parameter_calls(model, params, names, parameter_step, t, rest, rest)
     who = type(model.aero).__name__
-    out = [check_loads(v, n, who) for v in run_all(model.aero.loads_numeric, calls, executor)]
+    out = [check_loads(v, n, who) for v in run_loads(model.aero, calls, executor)]
     scale = np.array([sc.force, sc.force, sc.moment])
     means = np.array([wq @ v for v in out]) / scale  # (runs, 3), units of §5
     state = np.zeros((3, 4))

@@ -41,9 +41,9 @@ def main():
                      (math.radians(float(v)) for v in args.start.split(","))))
     aero = cfd.SectionCFD(max_cycles=args.max_cycles, progress=True)
     model = fl.FlightModel(fl.load_insect(args.insect), aero)
-    an = fl.analyze_numeric(model, trim_options={"start": start},
-                         disturbances=tuple(c for c in args.cases.split(",") if c),
-                         progress=lambda msg: print(f"... {msg}", flush=True))
+    an = fl.analyze(model, options=fl.NumericOptions(start=start), nearest=False,
+                    disturbances=tuple(c for c in args.cases.split(",") if c),
+                    progress=lambda msg: print(f"... {msg}", flush=True))
     paths = an.write(args.out)
     print(an.stability)
     print(f"trim: {an.trim!r}")

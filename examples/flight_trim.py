@@ -39,7 +39,7 @@ def main():
           f"trim in {elapsed:.1f} s")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    result.plot().savefig(out / f"{insect.name}-orbit.png", dpi=120)
+    result.plot().figure.savefig(out / f"{insect.name}-orbit.png", dpi=120)
     print(f"figure: {out / (insect.name + '-orbit.png')}")
     return 0
 

@@ -1,13 +1,17 @@
 """periodic_flight: linear time-periodic systems for python-control, and insect flight.
 
-The generic LTP tools live in :mod:`periodic_flight.ltp` and are re-exported here; the
+The generic LTP tools live in :mod:`periodic_flight.ltp` and are re-exported here (``pf.ltp`` is
+that module, callable as the factory :func:`periodic_flight.ltp.ltp`); the
 insect-flight model in :mod:`periodic_flight.flight`, the aerodynamic models in
 :mod:`periodic_flight.aero`, the compact flow solver in :mod:`periodic_flight.cfd` and the
 periodic-orbit solver in :mod:`periodic_flight.shooting`.
 """
 
 from . import aero as aero
+from . import cfd as cfd
 from . import flight as flight
+from . import ltp as ltp
+from . import shooting as shooting
 from .ltp import FloquetDecomposition as FloquetDecomposition
 from .ltp import FourierMatrix as FourierMatrix
 from .ltp import FunctionMatrix as FunctionMatrix
@@ -27,7 +31,6 @@ from .ltp import h2_norm as h2_norm
 from .ltp import harmonic_transfer as harmonic_transfer
 from .ltp import initial_response as initial_response
 from .ltp import lift as lift
-from .ltp import ltp as ltp
 from .ltp import lyapunov_floquet as lyapunov_floquet
 from .ltp import monodromy as monodromy
 from .ltp import periodic_lqr as periodic_lqr

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import periodic_flight.cfd as cfd
-from periodic_flight.cfd import _cache, _periodic_run
+from periodic_flight.cfd._adapter import _cache, _periodic_run
 
 from .test_section import REST, T, hover_wing, tiny_model
 

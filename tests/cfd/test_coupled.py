@@ -12,8 +12,9 @@ import pytest
 from scipy.integrate import quad
 
 import periodic_flight.cfd as cfd
-from periodic_flight.cfd._coupled import CoupledSection
-from periodic_flight.cfd._section_motion import section_kinematics
+from periodic_flight.aero import CoupledFlow
+from periodic_flight.cfd._adapter._coupled import CoupledSection
+from periodic_flight.cfd._adapter._section_motion import section_kinematics
 
 from .test_section import hover_wing, tiny_model
 
@@ -134,8 +135,10 @@ def test_arguments_checked():
     a.advance(BODY)
     with pytest.raises(ValueError, match="start at the flow's time"):
         CoupledSection(model, wing, BODY, t0=0.0, initial_flow=a.flow)
-    with pytest.raises(TypeError, match="SectionCFD"):
-        CoupledSection(object(), wing, BODY)
+    # the model's coupled-flow ability gives one, a CoupledFlow of the aero interface
+    flow = model.coupled_flow(wing, BODY)
+    assert isinstance(flow, CoupledSection) and isinstance(flow, CoupledFlow)
+    assert flow.time == 0.0 and flow.loads().shape == (3,)
     with pytest.raises(ValueError, match="initial_body"):
         CoupledSection(model, wing, (0.0, math.nan, 0.0))
     with pytest.raises(ValueError, match="finite"):
@@ -146,7 +149,8 @@ def test_unit_motions_are_section_kinematics():
     """The superposition uses section_kinematics of the rest and the three unit motions."""
     model, wing = tiny_model(None), hover_wing()
     cs = CoupledSection(model, wing, BODY)
-    geom, speed, _ = model._setup(wing)
+    setup = model._setup(wing)
+    geom, speed = setup.geometry, setup.speed
     for j, unit in enumerate(cs.motion.units):
         ref = section_kinematics(wing, np.tile(np.eye(3)[j], (model.samples, 1)), geom, speed)
         np.testing.assert_array_equal(unit.kinematics.velocity, ref.velocity)

@@ -8,7 +8,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import periodic_flight.cfd as cfd
-from periodic_flight.cfd._stepping import (
+from periodic_flight.cfd._solver._stepping import (
     contravariant_velocity,
     convection,
     initial_state,
@@ -250,8 +250,8 @@ def test_induced_velocity_is_the_air_moving_past_the_wing():
 def test_result_plot_and_repr():
     g = cfd.circle_grid(n_mu=32, n_theta=32, far_field=10)
     res = cfd.simulate(g, cfd.translation(speed=1.0), 1 / 20, 0.1, options=FAST)
-    ax = res.plot()
-    assert len(ax.get_lines()) == 3
+    cplt = res.plot()
+    assert len(cplt.lines[0, 0]) == 3 and cplt.axes.shape == (1, 1)
     assert "FlowResult" in repr(res) and "steps" in repr(res)
     c = res.coefficients(speed=1.0)
     np.testing.assert_allclose(c["cx"], 2 * res.force_inertial.real)
@@ -261,7 +261,7 @@ def test_fused_explicit_terms_match_the_reference_stencils():
     # the fused pass of make_step against contravariant_velocity, convection and laplacian
     # evaluated one by one on a random field, and the expanded frame stream function against
     # FrameState.stream_function
-    from periodic_flight.cfd import _stepping as st
+    from periodic_flight.cfd._solver import _stepping as st
 
     g = cfd.ellipse_grid(n_mu=24, n_theta=32, thickness=0.15, far_field=8)
     rng = np.random.default_rng(7)

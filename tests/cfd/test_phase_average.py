@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 import periodic_flight.cfd as cfd
-from periodic_flight.cfd import _cache, _periodic_run
-from periodic_flight.cfd._periodic_run import PhaseAverage, mean_statistics, run_periodic
+from periodic_flight.cfd._adapter import _cache, _periodic_run
+from periodic_flight.cfd._adapter._periodic_run import PhaseAverage, mean_statistics, run_periodic
 
 from .test_section import PERIOD, hover_wing, tiny_model
 
@@ -100,23 +100,23 @@ def test_iid_noise_average_and_standard_error(run, stand_in):
     fake = stand_in(table)
     avg = PhaseAverage(transient=3, mean_tol=0.015, min_cycles=8)
     out = run_periodic(run, max_cycles=200, average=avg)
-    n = out["averaged"]
-    assert out["cycles"] == 3 + n and fake.calls == list(range(3 + n))
-    assert len(out["changes"]) == out["cycles"] - 1
+    n = out.averaged
+    assert out.cycles == 3 + n and fake.calls == list(range(3 + n))
+    assert len(out.changes) == out.cycles - 1
     kept = table[3:3 + n]
-    np.testing.assert_allclose(out["cycle_means"], MEAN + kept, atol=1e-12)
+    np.testing.assert_allclose(out.cycle_means, MEAN + kept, atol=1e-12)
     # The phase average is the signal plus the mean offset, closed at φ = 1.
     force, moment = signal(PHI)
-    np.testing.assert_allclose(out["cycle"].force[:-1],
+    np.testing.assert_allclose(out.cycle.force[:-1],
                                force + kept[:, 0].mean() + 1j * kept[:, 1].mean(), atol=1e-12)
-    np.testing.assert_allclose(out["cycle"].moment[:-1], moment + kept[:, 2].mean(), atol=1e-12)
-    assert out["cycle"].force[-1] == out["cycle"].force[0] and out["cycle"].phase[-1] == 1.0
+    np.testing.assert_allclose(out.cycle.moment[:-1], moment + kept[:, 2].mean(), atol=1e-12)
+    assert out.cycle.force[-1] == out.cycle.force[0] and out.cycle.phase[-1] == 1.0
     # Its error is the mean of N offsets: within 3 σ/√N of zero.
     assert np.all(np.abs(kept.mean(axis=0)) < 3 * SIGMA / math.sqrt(n))
     # Standard error against the analytic σ/√N (sampling tolerance of s and ρ at N of ~30).
-    eps, _ = by_hand(out["cycle_means"])
-    np.testing.assert_allclose(out["stderr"], eps, rtol=1e-10)
-    size = out["stderr"] * math.sqrt(n) / SIGMA  # = f (s/σ) / S: S from the signal
+    eps, _ = by_hand(out.cycle_means)
+    np.testing.assert_allclose(out.stderr, eps, rtol=1e-10)
+    size = out.stderr * math.sqrt(n) / SIGMA  # = f (s/σ) / S: S from the signal
     f_bar, m_bar = signal(PHI)
     ratio = size * np.sqrt([np.mean(np.abs(f_bar) ** 2)] * 2 + [np.mean(m_bar**2)])
     assert np.all((ratio > 0.6) & (ratio < 1.6)), ratio
@@ -161,18 +161,18 @@ def test_ar1_noise_inflates_the_standard_error(run, stand_in):
     table = offsets(0.7, seed=11)
     stand_in(table)
     out = run_periodic(run, max_cycles=300, average=PhaseAverage(transient=2, mean_tol=0.03))
-    n = out["averaged"]
+    n = out.averaged
     eps, rho = by_hand(MEAN + table[2:2 + n])
-    np.testing.assert_allclose(out["stderr"], eps, rtol=1e-10)
+    np.testing.assert_allclose(out.stderr, eps, rtol=1e-10)
     assert np.all(rho > 0.3)  # correlated cycles (ρ = 0.7, estimated from N of tens)
-    plain = np.std(out["cycle_means"], axis=0, ddof=1) / math.sqrt(n)
-    f_bar, m_bar = out["cycle"].force[:-1], out["cycle"].moment[:-1]
+    plain = np.std(out.cycle_means, axis=0, ddof=1) / math.sqrt(n)
+    f_bar, m_bar = out.cycle.force[:-1], out.cycle.moment[:-1]
     size = np.sqrt([np.mean(np.abs(f_bar) ** 2)] * 2 + [np.mean(m_bar**2)])
-    factor = out["stderr"] * size / plain
+    factor = out.stderr * size / plain
     np.testing.assert_allclose(factor, np.sqrt((1 + rho) / (1 - rho)), rtol=1e-10)
     assert np.all(factor > 1.3)
-    _, drift, rho_fn = mean_statistics(out["cycle_means"])
-    np.testing.assert_allclose(out["drift"], drift)
+    _, drift, rho_fn = mean_statistics(out.cycle_means)
+    np.testing.assert_allclose(out.drift, drift)
     np.testing.assert_allclose(rho_fn, rho, rtol=1e-12)
 
 
@@ -219,7 +219,7 @@ def test_resume_gives_the_uninterrupted_result(run, stand_in, tmp_path):
     avg = PhaseAverage(transient=3, mean_tol=0.015, min_cycles=6)
     stand_in(table)
     whole = run_periodic(run, max_cycles=200, average=avg)  # no cache, in one go
-    total = whole["cycles"]
+    total = whole.cycles
     assert total > 12
     # Interrupted during cycle 7, then stopped by max_cycles = 11, then run to the end.
     fake = stand_in(table, fail_at=7)
@@ -233,38 +233,37 @@ def test_resume_gives_the_uninterrupted_result(run, stand_in, tmp_path):
     fake = stand_in(table)
     resumed = run_periodic(run, max_cycles=200, average=avg, cache_dir=tmp_path)
     assert fake.calls == list(range(11, total))
-    for name in ("cycles", "averaged", "changes"):
-        assert resumed[name] == whole[name]
-    for name in ("stderr", "drift", "cycle_means", "cycle_force", "cycle_moment"):
-        np.testing.assert_array_equal(resumed[name], whole[name])
-    np.testing.assert_array_equal(resumed["cycle"].force, whole["cycle"].force)
-    np.testing.assert_array_equal(resumed["cycle"].moment, whole["cycle"].moment)
+    assert (resumed.cycles, resumed.averaged) == (whole.cycles, whole.averaged)
+    for name in ("changes", "stderr", "drift", "cycle_means", "cycle_force", "cycle_moment"):
+        np.testing.assert_array_equal(getattr(resumed, name), getattr(whole, name))
+    np.testing.assert_array_equal(resumed.cycle.force, whole.cycle.force)
+    np.testing.assert_array_equal(resumed.cycle.moment, whole.cycle.moment)
     # More cycles stored than a looser tolerance needs: nothing run, its own first N.
     fake = stand_in(table)
     loose = run_periodic(run, max_cycles=200, average=PhaseAverage(3, 0.06, 6),
                          cache_dir=tmp_path)
     assert fake.calls == []
     stand_in(table)
-    assert loose["cycles"] == run_periodic(run, max_cycles=200,
-                                           average=PhaseAverage(3, 0.06, 6))["cycles"] < total
+    assert loose.cycles == run_periodic(run, max_cycles=200,
+                                        average=PhaseAverage(3, 0.06, 6)).cycles < total
 
 
 def test_periodic_and_averaged_runs_share_one_history(run, stand_in, tmp_path):
     table = offsets(0.0, seed=9)
     fake = stand_in(table)
     periodic = run_periodic(run, cycle_tol=1e9, max_cycles=5, cache_dir=tmp_path)
-    assert periodic["cycles"] == 2 and fake.calls == [0, 1]
-    assert periodic["averaged"] == 0 and np.all(np.isnan(periodic["stderr"]))
-    force, _ = signal(periodic["cycle"].phase)
-    np.testing.assert_array_equal(periodic["cycle"].force,  # the last cycle, as it came
+    assert periodic.cycles == 2 and fake.calls == [0, 1]
+    assert periodic.averaged == 0 and np.all(np.isnan(periodic.stderr))
+    force, _ = signal(periodic.cycle.phase)
+    np.testing.assert_array_equal(periodic.cycle.force,  # the last cycle, as it came
                                   force + table[1, 0] + 1j * table[1, 1])
     avg = PhaseAverage(transient=1, mean_tol=0.05, min_cycles=4)
     fake = stand_in(table)
     averaged = run_periodic(run, max_cycles=100, average=avg, cache_dir=tmp_path)
-    assert fake.calls == list(range(2, averaged["cycles"]))  # continues the periodic run
+    assert fake.calls == list(range(2, averaged.cycles))  # continues the periodic run
     stand_in(table)
     fresh = run_periodic(run, max_cycles=100, average=avg)
-    np.testing.assert_array_equal(averaged["cycle_means"], fresh["cycle_means"])
+    np.testing.assert_array_equal(averaged.cycle_means, fresh.cycle_means)
     # An entry written before samples were kept: the periodic mode continues it, averaging
     # over cycles it has no samples of starts again from rest.
     cache = _cache.RunCache(tmp_path)
@@ -279,8 +278,8 @@ def test_periodic_and_averaged_runs_share_one_history(run, stand_in, tmp_path):
     assert fake.calls == [int(entry["cycles"])]
     fake = stand_in(table)
     again = run_periodic(run, max_cycles=100, average=avg, cache_dir=tmp_path)
-    assert fake.calls == list(range(again["cycles"]))
-    np.testing.assert_array_equal(again["cycle_means"], fresh["cycle_means"])
+    assert fake.calls == list(range(again.cycles))
+    np.testing.assert_array_equal(again.cycle_means, fresh.cycle_means)
 
 
 # -- the adapter ------------------------------------------------------------------------------
@@ -295,14 +294,15 @@ def test_section_loads_of_a_phase_average(stand_in, tmp_path):
     res = model.section_loads(wing, t, np.zeros((256, 4)))
     out = run_periodic(model.section_run(wing, np.zeros((64, 3))), max_cycles=100,
                        average=avg, cache_dir=tmp_path)  # from the cache
-    assert res.averaged == out["averaged"] and res.cycles == out["cycles"]
-    np.testing.assert_array_equal(res.stderr, out["stderr"])
+    assert res.averaged == out.averaged and res.cycles == out.cycles
+    np.testing.assert_array_equal(res.stderr, out.stderr)
     assert res.cycle_means.shape == (res.averaged, 3)
     # Per-cycle body means, cycle by cycle through the adapter's own map.
-    geom, speed, _ = model._setup(wing)
+    setup = model._setup(wing)
+    geom, speed = setup.geometry, setup.speed
     for k in (0, res.averaged - 1):
-        loads = model._body_loads(wing, geom, speed, PHI, out["cycle_force"][k],
-                                  out["cycle_moment"][k])
+        loads = model._body_loads(wing, geom, speed, PHI, out.cycle_force[k],
+                                  out.cycle_moment[k])
         np.testing.assert_allclose(res.cycle_means[k], loads.mean(axis=0), rtol=1e-12,
                                    atol=1e-18)
     np.testing.assert_allclose(res.mean, res.cycle_means.mean(axis=0), rtol=1e-10, atol=1e-18)
@@ -319,13 +319,14 @@ def test_section_loads_of_a_phase_average(stand_in, tmp_path):
 
 
 def test_settings_reach_the_worker_runs(stand_in, tmp_path):
-    """mean_derivatives with ``average``: each of the seven runs is phase-averaged."""
+    """The derivative runs with ``average``: each of the seven runs is phase-averaged."""
     stand_in(offsets(0.0, seed=21))
     avg = PhaseAverage(transient=1, mean_tol=0.05, min_cycles=4)
     model = tiny_model(None, average=avg, max_cycles=100)
     assert model._settings("x")["average"] is avg
     with ThreadPoolExecutor(1) as pool:
-        md = model.mean_derivatives(hover_wing(), 0.05, executor=pool, n_phase=32)
-    assert np.all(md.cycles >= 5)
+        tab, cycles = model._tabulate(hover_wing(), np.arange(32) / 32, np.zeros((32, 3)),
+                                      0.05, pool)
+    assert np.all(np.array(cycles) >= 5)
     # The stand-in's loads do not depend on the body motion: zero derivatives, exactly.
-    np.testing.assert_array_equal(md.derivatives, 0.0)
+    np.testing.assert_array_equal(tab.derivatives, 0.0)

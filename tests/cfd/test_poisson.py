@@ -64,7 +64,7 @@ def _dense(sub, diag, sup, cyclic=False):
 def test_batched_tridiagonal_solves_match_dense_solves(symmetric):
     # the symmetrised L D L^T path (equal coefficients left and right, as the ADI lines) and
     # the pivoted LU fallback (unequal ones) against numpy's dense solver
-    from periodic_flight.cfd._tridiagonal import (
+    from periodic_flight.cfd._solver._tridiagonal import (
         factor_cyclic,
         factor_lines,
         solve_cyclic,

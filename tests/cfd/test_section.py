@@ -14,8 +14,8 @@ import pytest
 
 import periodic_flight.cfd as cfd
 from periodic_flight.aero import BetaPlanform, QuasiSteady, Tabulated, WingMotion
-from periodic_flight.cfd import _periodic_run, _section
-from periodic_flight.cfd._section_motion import (
+from periodic_flight.cfd._adapter import _periodic_run, _section
+from periodic_flight.cfd._adapter._section_motion import (
     reference_speed,
     section_kinematics,
     strip_geometry,
@@ -260,8 +260,10 @@ def test_tabulate_in_worker_processes_matches_serial(shared_cache, tmp_path):
                                             executor=pool)
     serial = tiny_model(shared_cache).loads_numeric(wing, phase * PERIOD, REST)
     np.testing.assert_allclose(tab.orbit_loads, serial, rtol=1e-10, atol=1e-16)
-    mean = tiny_model(tmp_path).mean_derivatives(wing, delta, executor=ThreadPoolExecutor(1),
-                                                 n_phase=32)  # all seven runs from the cache
+    with pytest.warns(DeprecationWarning, match="averaged_derivatives"):
+        mean = tiny_model(tmp_path).mean_derivatives(wing, delta, n_phase=32,
+                                                     executor=ThreadPoolExecutor(1))
+    # all seven runs from the cache
     np.testing.assert_allclose(mean.derivatives, tab.derivatives.mean(axis=0), rtol=1e-10)
     np.testing.assert_array_equal(mean.cycles, 2)
     # Damping derivatives have the quasi-steady sign (heave and surge damping).

@@ -3,7 +3,7 @@ import json
 import pytest
 
 import periodic_flight.cfd as cfd
-from periodic_flight.cfd import _validate
+from periodic_flight.cfd._solver import _validate
 from periodic_flight.cli import main
 
 

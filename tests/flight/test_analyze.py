@@ -94,36 +94,55 @@ def test_unknown_aero_model():
         analyze("dronefly", aero="vortex-lattice")
 
 
-def test_numeric_models_go_to_the_numeric_pipeline(dronefly_model, monkeypatch):
-    """`aero="cfd"` is the section flow solver; a non-symbolic model is analysed by
-    analyze_numeric (defect-correction trim, ±Δ runs), not by the CasADi trim."""
+def test_numeric_models_go_the_numeric_route(analysis, dronefly_model, dronefly_hover,
+                                             monkeypatch):
+    """`aero="cfd"` is the section flow solver; a numeric model is trimmed by defect
+    correction (``trim`` with the options), never by the nearest-hover search, and its
+    disturbance cases go to the coupled simulation (it has flow memory)."""
     import dataclasses
 
-    import periodic_flight.flight._numeric_analyze as na
+    import periodic_flight.flight._analyze as pipeline
     from periodic_flight.cfd import SectionCFD
-    from periodic_flight.flight._analyze import _make_aero
+    from periodic_flight.flight import NumericOptions, aero_model
 
-    cfd = _make_aero("cfd")
-    assert isinstance(cfd, SectionCFD) and not cfd.symbolic
-    @dataclasses.dataclass(frozen=True)
-    class Fake:
-        aero: str = "SectionCFD"
-        notes: tuple = ()
-
+    cfd = aero_model("cfd")
+    assert isinstance(cfd, SectionCFD) and not cfd.symbolic and cfd.memory
     seen = {}
 
-    def fake(model, **kw):
+    def fake_trim(model, **kw):
         seen.update(kw, model=model)
-        return Fake()
+        return dronefly_hover
 
-    monkeypatch.setattr(na, "analyze_numeric", fake)
+    def fake_disturbances(model, hover, **kw):
+        seen["disturbances"] = kw["cases"]
+        return {}
+
+    def no_nearest(model):
+        raise AssertionError("the nearest hover of a numeric model")
+
+    monkeypatch.setattr(pipeline, "trim", fake_trim)
+    monkeypatch.setattr(pipeline, "nearest_hover", no_nearest)
+    monkeypatch.setattr(pipeline, "linearize", lambda model, hover, options: analysis.sys)
+    monkeypatch.setattr(pipeline, "averaged_model",
+                        lambda model, hover, options: analysis.averaged)
+    monkeypatch.setattr(pipeline, "disturbance_responses", fake_disturbances)
     model = dataclasses.replace(dronefly_model, aero=cfd)
-    an = analyze(model, bode=False)
-    assert seen["model"].aero is cfd and seen["bode"] is False
-    # the disturbance cases go to the coupled simulation of the numeric pipeline
+    options = NumericOptions(samples=64)
+    an = analyze(model, bode=False, options=options)
+    assert seen["model"].aero is cfd and seen["options"] is options
     assert tuple(seen["disturbances"]) == ("a", "b", "c", "d")
     # named as on the command line, and what it cannot do is said, not dropped silently
-    assert an.aero == "cfd"
+    assert an.aero == "cfd" and an.summary()["aero"] == "cfd"
     assert any("nearest hover" in n for n in an.notes)
     with pytest.raises(ValueError, match="case="):
         analyze(model, disturbances="gusty")
+
+
+def test_aero_models_by_name():
+    """The registry: each name builds its model, whose declared name is that name."""
+    from periodic_flight.flight import AERO_MODELS, aero_model
+
+    for name in AERO_MODELS:
+        assert aero_model(name).name == name
+    with pytest.raises(ValueError, match="aero="):
+        aero_model("no-such-model")

@@ -1,4 +1,4 @@
-"""The averaged (fixed-point) LTI model of the model reference §11, and the cycle mean of A(t)."""
+"""The averaged (fixed-point) LTI model of flight-model §11, and the cycle mean of A(t)."""
 
 import control
 import numpy as np
@@ -6,7 +6,7 @@ import pytest
 
 import periodic_flight as pf
 from periodic_flight.flight import AveragedDerivatives, averaged_derivatives, averaged_model
-from periodic_flight.flight._linearize import aero_loads_function, kink_times, trim_parameters
+from periodic_flight.flight._functions import aero_loads_function, kink_times, trim_parameters
 
 
 @pytest.fixture(scope="module")
@@ -113,9 +113,9 @@ def test_inputs_selection(dronefly_model, dronefly_hover):
 
 def test_fixed_point_rule_resolves_a_feature_at_the_reversal(dronefly_model):
     """The graded rule against analytic integrals: smooth, and a sign smoothed at scale ε."""
-    from periodic_flight.flight._averaged import fixed_point_rule
+    from periodic_flight._quadrature import graded_rule
 
-    t, w = fixed_point_rule(kink_times(dronefly_model))
+    t, w = graded_rule(kink_times(dronefly_model))
     assert np.all((t > 0) & (t < 1)) and np.all(w > 0)
     assert w.sum() == pytest.approx(1.0, rel=1e-14)
     assert w @ np.cos(2 * np.pi * t) ** 2 == pytest.approx(0.5, rel=1e-13)
@@ -128,12 +128,12 @@ def test_fixed_point_rule_resolves_a_feature_at_the_reversal(dronefly_model):
 def test_fixed_point_means_against_adaptive_quadrature(dronefly_model, dronefly_hover, averaged):
     """Second method: the adaptive (8/16-node) quadrature of the same integrand."""
     from periodic_flight.flight._averaged import _fixed_point_parts
-    from periodic_flight.flight._linearize import _AlongOrbit
+    from periodic_flight.flight._functions import AlongOrbit
 
     d = averaged.derivatives
     parts = _fixed_point_parts(dronefly_model, (3, 2, 0, 1))
     breaks = kink_times(dronefly_model)
-    along = _AlongOrbit(parts, lambda ts: np.zeros((4,) + np.shape(ts)),
+    along = AlongOrbit(parts, lambda ts: np.zeros((4,) + np.shape(ts)),
                         trim_parameters(dronefly_hover), (3, 10), breaks)
     mean = along.mean(breakpoints=breaks)
     scale = np.abs(mean).max()
@@ -147,7 +147,7 @@ def test_fixed_point_means_against_adaptive_quadrature(dronefly_model, dronefly_
 
 def test_other_aerodynamic_models_use_the_adaptive_quadrature(dronefly_model, dronefly_hover,
                                                               averaged):
-    """A wrapped QuasiSteady (not recognised) takes the adaptive route: same numbers."""
+    """A wrapped QuasiSteady (no ``breakpoints`` declared) takes the adaptive route: same."""
     from dataclasses import dataclass
 
     from periodic_flight.aero import AeroModel

@@ -8,7 +8,7 @@ def test_insects_lists_the_builtins(capsys):
     rows = json.loads(capsys.readouterr().out)
     assert [r["name"] for r in rows] == ["dronefly", "hawkmoth", "hawkmoth-beta15"]
     df = rows[0]
-    # U = 2 Φ n r2 and weight* of the model reference §5 table
+    # U = 2 Φ n r2 and weight* of flight-model §5 table
     assert abs(df["U_m_per_s"] - 3.777) < 5e-4 and abs(df["weight_nd"] - 1.467) < 5e-4
     assert main(["insects"]) == 0
     assert "hawkmoth-beta15" in capsys.readouterr().out

@@ -10,7 +10,7 @@ from scipy.integrate import solve_ivp
 
 import periodic_flight.cfd as cfd
 from periodic_flight.aero import AeroModel
-from periodic_flight.cfd._coupled import CoupledSection
+from periodic_flight.cfd import CoupledSection
 from periodic_flight.flight import FlightModel, load_insect
 from periodic_flight.flight._coupled import (
     CoupledResult,
@@ -129,7 +129,7 @@ def test_arguments_checked(dronefly, damping):
         coupled_simulation(model, X_INIT, [0.1, 0.0], flow=flow)
     with pytest.raises(ValueError, match="flow's time"):
         coupled_simulation(model, X_INIT, [0.5, 1.0], flow=flow)
-    with pytest.raises(TypeError, match="SectionCFD"):
+    with pytest.raises(TypeError, match="no flow memory"):
         coupled_simulation(model, X_INIT, [0.0, 0.1])
 
 
@@ -149,7 +149,8 @@ def _uncoupled_loads(aero, model, x_init, wingbeats):
     unit = CoupledSection(aero, wing, body).time_unit
     ref = cfd.simulate(run.grid, motion, run.nu, wingbeats * wing.period / unit,
                        moment_point=motion.pivot, options=run.options)
-    geom, speed, _ = aero._setup(wing)
+    setup = aero._setup(wing)
+    geom, speed = setup.geometry, setup.speed
     loads = aero._body_loads(wing, geom, speed, ref.t * unit / wing.period, ref.force,
                              ref.moment)
     return ref.t * unit, loads, ref.steps
@@ -211,10 +212,10 @@ def test_result_plot(dronefly, damping):
     flow = DampingFlow(damping, model.scales.time / 32, 0.0,
                        model.scales.state_to_si(X_INIT)[:3])
     res = coupled_simulation(model, X_INIT, np.linspace(0.0, 0.25, 6), flow=flow)
-    axes = res.plot()
+    cplt = res.plot()
     try:
-        assert len(axes) == 5
-        np.testing.assert_allclose(axes[0].lines[0].get_ydata(), res.states[0])
+        assert cplt.axes.shape == (5, 1)
+        np.testing.assert_allclose(cplt.lines[0, 0][0].get_ydata(), res.states[0])
         assert "8 steps" in repr(res)
     finally:
         plt.close("all")

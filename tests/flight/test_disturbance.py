@@ -1,5 +1,6 @@
-"""Validation of the linear hover models by nonlinear simulation (model reference §12)."""
+"""Validation of the linear hover models by nonlinear simulation (flight-model §12)."""
 
+import dataclasses
 import json
 
 import matplotlib.pyplot as plt
@@ -12,7 +13,7 @@ from periodic_flight.aero import QuasiSteady
 from periodic_flight.flight import (
     DisturbanceResponse,
     FlightModel,
-    NearestHover,
+    NearestChange,
     averaged_model,
     disturbance_response,
     disturbance_responses,
@@ -139,9 +140,8 @@ def test_simulate_hook_is_used(dronefly_model, dronefly_hover, linear):
     hooked = disturbance_response(dronefly_model, dronefly_hover, "pitch", simulate=simulate,
                                   **kw)
     phi = dronefly_hover.params["stroke_amplitude"]
-    nearest = NearestHover(trim=dronefly_hover, vary="stroke_amplitude", original=phi,
-                           value=phi, change=0.0, fold_change=0.0, max_weight_fraction=None,
-                           time_s=0.0)
+    nearest = dataclasses.replace(dronefly_hover, nearest=NearestChange(
+        vary="stroke_amplitude", original=phi, value=phi, change=0.0, fold_change=0.0))
     plain = disturbance_response(dronefly_model, nearest, "pitch", **kw)
     # one call for the reference orbit x₀(t) (from the same simulation), one for the case
     assert len(calls) == 2
@@ -177,9 +177,9 @@ def test_to_dict_and_plot(responses):
     assert d["case"] == "a" and d["name"] == "unstable-mode"
     assert d["errors"]["Floquet (LTP)"]["overall"] == r.errors["Floquet (LTP)"]["overall"]
     assert "unstable-mode" in repr(r)
-    fig = r.plot()
-    axes = fig.axes
-    assert len(axes) == 4
+    cplt = r.plot()
+    axes = cplt.figure.axes
+    assert len(axes) == 4 and cplt.axes.shape == (2, 2) and len(cplt.lines[0, 0]) == 4
     assert [ax.get_ylabel() for ax in axes] == ["δu / U", "δw / U", "δq · T", "δθ (rad)"]
     assert axes[-1].get_xlabel().startswith("t / T")
     assert [line.get_linestyle() for line in axes[0].lines[:3]] == ["-", "--", ":"]

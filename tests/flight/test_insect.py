@@ -1,4 +1,4 @@
-"""Insect data files: values of the reference's tables 1-3 in SI, and the error paths."""
+"""Insect data files: values of the tables of flight-model §7 in SI, and the error paths."""
 
 import dataclasses
 import math
@@ -12,7 +12,7 @@ from periodic_flight.flight import InsectDataError, builtin_insects, load_insect
 ROOT = Path(__file__).resolve().parents[2]
 DEG = math.pi / 180
 
-# Tables 1-3 of the model reference, typed in the tables' own units (mg, mm, mm^2, deg).
+# The tables of flight-model §7, typed in the tables' own units (mg, mm, mm^2, deg).
 TABLES = {
     "dronefly": dict(wing=(0.56, 11.2, 2.98, 33.34, 0.55, 5.23e-13, 1.25e-11, 1.20e-11, 8.04e-13),
                      body=(87.76, 14.11, 0.13, 52, 1.18e-9),

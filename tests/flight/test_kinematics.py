@@ -1,4 +1,4 @@
-"""Wing kinematics of the model reference §4: values, continuity at breakpoints, frames."""
+"""Wing kinematics of flight-model §4: values, continuity at breakpoints, frames."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""LTP model of the hover (model reference §9, §10): AD against the paper's central differences."""
+"""LTP model of the hover (flight-model §9, §10): AD against the paper's central differences."""
 
 import shutil
 
@@ -7,8 +7,14 @@ import pytest
 from scipy.integrate import quad
 
 import periodic_flight as pf
-from periodic_flight.flight import INPUT_NAMES, KINEMATIC_PARAMETERS, linearize, stability_analysis
-from periodic_flight.flight._linearize import kink_times, trim_parameters
+from periodic_flight.flight import (
+    INPUT_NAMES,
+    KINEMATIC_PARAMETERS,
+    NumericOptions,
+    linearize,
+    stability_analysis,
+)
+from periodic_flight.flight._functions import kink_times, trim_parameters
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +57,8 @@ def test_inputs_by_signal_name_and_errors(dronefly_model, dronefly_hover, ltp_ad
     with pytest.raises(ValueError, match="inputs"):
         linearize(dronefly_model, dronefly_hover, inputs=("frequency",))
     with pytest.raises(ValueError, match="delta"):
-        linearize(dronefly_model, dronefly_hover, method="central", delta=0.0)
+        linearize(dronefly_model, dronefly_hover, method="central",
+                  options=NumericOptions(delta=0.0))
 
 
 def test_periodic(ltp_ad):
@@ -108,15 +115,16 @@ def test_central_differences_converge_at_second_order(dronefly_model, dronefly_h
     deltas = np.array([1e-3, 5e-4, 2.5e-4])
     errors = []
     for d in deltas:
-        A_c = linearize(dronefly_model, dronefly_hover, method="central", delta=d, inputs=()).A(t)
+        A_c = linearize(dronefly_model, dronefly_hover, method="central",
+                        options=NumericOptions(delta=d), inputs=()).A(t)
         errors.append(np.abs(A_c - A_ad)[far].max())
     assert 1.8 < _slope(deltas, errors) < 2.3
     assert errors[-1] < 1e-6
     # exponents: O(delta^2) once delta resolves the reversals
     deltas = np.array([2e-4, 1e-4])
     errors = [np.abs(pf.floquet(linearize(dronefly_model, dronefly_hover, method="central",
-                                          delta=d, inputs=())).exponents - exponents_ad).max()
-              for d in deltas]
+                                          options=NumericOptions(delta=d), inputs=())).exponents
+                     - exponents_ad).max() for d in deltas]
     assert 1.7 < _slope(deltas, errors) < 2.4
     assert errors[-1] < 1e-6
 
@@ -140,13 +148,15 @@ def test_mode_structure(dronefly_model, dronefly_hover, ltp_ad):
     assert fast.value.real < slow.value.real < 0
     assert osc.time_s == pytest.approx(osc.time_wingbeats * dronefly_model.scales.time)
     assert osc.time_wingbeats == pytest.approx(np.log(2) / osc.value.real)
-    # dronefly: averaged and Floquet agree (model reference §1), loosely
+    # dronefly: averaged and Floquet agree (flight-model §1), loosely
     assert 0.8 < result.growth_ratio("averaged") < 1.25
     assert result.multipliers == pytest.approx(np.exp(result.exponents))
     text = repr(result)
     assert "averaged (§11)" in text and "cycle mean of A(t)" in text and "doubles" in text
     handles = result.plot()
-    assert len(handles.axes) == 2 and ("averaged", "roots") in handles.lines
+    assert handles.axes.shape == (1, 2)
+    labels = [line.get_label() for line in handles.lines[0, 1]]
+    assert labels == ["Floquet (LTP)", "averaged (§11)", "cycle mean of A(t)"]
 
 
 def test_functions_are_built_once_per_model(dronefly_model, dronefly_hover, ltp_ad, monkeypatch):

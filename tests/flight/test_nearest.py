@@ -1,4 +1,4 @@
-"""Max weight fraction and nearest hover (model reference §8).
+"""Max weight fraction and nearest hover (flight-model §8), and the fold search behind them.
 
 The mechanism is checked on a cheap periodic problem with a closed-form answer; the hawkmoth
 (minutes of CVODES with sensitivities) is marked slow.
@@ -10,7 +10,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from periodic_flight.flight._nearest import max_load_fraction, min_relative_change
+from periodic_flight.shooting import max_load_fraction, min_relative_change
 
 # x' = -x + A sin(a) + cos(2 pi t) - lam L. A periodic orbit has mean x = A sin(a) - lam L, so
 # the mean condition mean(x) = 0 holds for some a iff lam L <= A: lam* = A / L (a = pi/2), and
@@ -51,8 +51,8 @@ def test_min_relative_change_zero_when_feasible():
 
 def test_family_tangent_is_analytic():
     """With a held, A(a) = L / sin a; the tangent from the Newton Jacobian is dA/da."""
-    from periodic_flight.flight._nearest import _family
     from periodic_flight.shooting import PeriodicOrbitProblem
+    from periodic_flight.shooting._fold import _family
 
     prob = PeriodicOrbitProblem(_rhs(1.0), [0.0], 1.0, params={"a": 1.0, "A": 1.0},
                                 fixed={"_sweep": 1.0}, mean_conditions=[_mean],
@@ -106,21 +106,22 @@ def test_hawkmoth_nearest_hover():
     # lambda* by the fold search; the earlier ipopt through CVODES gave 98.573 % as well
     assert lam == pytest.approx(0.985733, abs=2e-6)
     r = nearest_hover(model)
-    assert r.vary == "stroke_amplitude" and 0 < r.change < 0.05
+    n = r.nearest
+    assert n.vary == "stroke_amplitude" and 0 < n.change < 0.05
     assert r.residual <= 1e-10 and "stroke_amplitude" in repr(r)
     # measured +0.7013 % at the fold (ipopt through CVODES: +0.702 % reported), the trim at
     # 1.001 times the fold change: alpha_d 44.07, alpha_u 46.02, phi_bar 10.26 deg
-    assert r.fold_change == pytest.approx(0.007013, abs=2e-6)
-    assert r.change == pytest.approx(r.fold_change * 1.001, rel=1e-9)
+    assert n.fold_change == pytest.approx(0.007013, abs=2e-6)
+    assert n.change == pytest.approx(n.fold_change * 1.001, rel=1e-9)
     assert r.params_deg["alpha_d"] == pytest.approx(44.07, abs=0.05)
     assert r.params_deg["alpha_u"] == pytest.approx(46.02, abs=0.05)
     assert r.params_deg["phi_bar"] == pytest.approx(10.26, abs=0.05)
-    assert r.max_weight_fraction == pytest.approx(lam, abs=1e-8)
+    assert n.max_weight_fraction == pytest.approx(lam, abs=1e-8)
     # the fold brackets the trim: just below it the standard trim fails
-    from periodic_flight.flight._trim import orbit_problem
+    from periodic_flight.flight._hover import orbit_problem
     from periodic_flight.shooting import ShootingError
 
-    below = r.original * (1 + 0.999 * r.fold_change)
+    below = n.original * (1 + 0.999 * n.fold_change)
     with pytest.raises(ShootingError):
         orbit_problem(model).solve(r.x0, params={k: r.params[k] for k in r.free},
                                    fixed={"stroke_amplitude": below}, fallback=False)

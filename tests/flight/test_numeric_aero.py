@@ -1,4 +1,4 @@
-"""The flight side of a numeric aerodynamic model, tested with a cheap numeric stand-in.
+"""The pipeline with a numeric aerodynamic model, tested with a cheap numeric stand-in.
 
 ``_NumericOnly`` hides a :class:`QuasiSteady` behind ``loads_numeric`` (``symbolic = False``),
 so every result can be checked against the same physics solved directly (symbolic trim, AD
@@ -22,30 +22,26 @@ import numpy as np
 import pytest
 
 import periodic_flight as pf
+from periodic_flight._quadrature import uniform_phase
 from periodic_flight.aero import WANG_2004, AeroModel, QuasiSteady
 from periodic_flight.flight import (
     FlightModel,
+    NumericOptions,
     TrimError,
     TrimResult,
+    analyze,
     averaged_model,
     linearize,
     load_insect,
     trim,
 )
-from periodic_flight.flight._defect_trim import (
-    NumericTrimResult,
-    numeric_trim_residual,
-    trim_numeric,
-)
-from periodic_flight.flight._numeric_aero import (
-    CorrectedAero,
-    linearize_numeric,
-    orbit_samples,
-    tabulated_model,
-    uniform_phase,
-)
-from periodic_flight.flight._numeric_analyze import analyze_numeric
-from periodic_flight.flight._numeric_averaged import averaged_model_numeric
+from periodic_flight.flight._defect_trim import CorrectedAero, numeric_trim_residual
+from periodic_flight.flight._runs import orbit_samples, tabulated_model
+
+
+def trim_numeric(model, **options):
+    """The defect-correction trim (``trim`` of a numeric model) with these numeric options."""
+    return trim(model, options=NumericOptions(**options))
 
 
 class _NumericOnly(AeroModel):
@@ -98,7 +94,7 @@ def reference_trim(insect):
 @pytest.fixture(scope="module")
 def numeric_hover(insect):
     """Defect-correction trim of the numeric stand-in, tol 1e-4 (4 iterations, about 20 s)."""
-    return trim_numeric(FlightModel(insect, _NumericOnly(TRIM_STANDIN)), tol=1e-4)
+    return trim_numeric(FlightModel(insect, _NumericOnly(TRIM_STANDIN)), trim_tol=1e-4)
 
 
 @pytest.fixture(scope="module")
@@ -131,7 +127,8 @@ def test_residual_vanishes_on_a_true_hover(insect, reference_trim):
 
 def test_defect_correction_converges_to_the_direct_trim(numeric_hover, reference_trim):
     h = numeric_hover
-    assert isinstance(h, NumericTrimResult) and isinstance(h, TrimResult)
+    assert isinstance(h, TrimResult) and h.solver == "defect-correction"
+    assert h.defect.base == "quasi-steady" and h.defect.numeric_loads.shape == (256, 3)
     assert h.residual < 1e-4 and h.residual == h.residual_history[-1]
     assert h.iterations == h.residual_history.size <= 6
     assert np.all(np.diff(h.residual_history) < 0)  # contracts at every step
@@ -143,12 +140,13 @@ def test_defect_correction_converges_to_the_direct_trim(numeric_hover, reference
     # rest is the body's oscillation on the orbit)
     ref = -reference_trim.mean_aero[1] / reference_trim.weight_nd
     assert -h.mean_aero[1] / h.weight_nd == pytest.approx(ref, abs=3e-3)
-    assert len(h.plot().axes) == 9  # the trim's 8 panels and the residual history
+    # the trim's 7 panels and the residual history
+    assert h.plot().axes[1, 3].get_lines()[0].get_ydata() == pytest.approx(h.residual_history)
 
 
 @pytest.mark.slow
 def test_defect_correction_to_tight_tolerance(insect, reference_trim):
-    h = trim_numeric(FlightModel(insect, _NumericOnly(TRIM_STANDIN)), tol=1e-7)
+    h = trim_numeric(FlightModel(insect, _NumericOnly(TRIM_STANDIN)), trim_tol=1e-7)
     for name in h.free:
         assert np.degrees(h.params[name] - reference_trim.params[name]) == pytest.approx(
             0.0, abs=1e-3), name
@@ -157,8 +155,8 @@ def test_defect_correction_to_tight_tolerance(insect, reference_trim):
 
 def test_no_convergence_raises_with_history(insect):
     aero = _NumericOnly(TRIM_STANDIN)
-    with pytest.raises(TrimError, match="did not reach tol") as info:
-        trim_numeric(FlightModel(insect, aero), tol=1e-9, max_iter=1)
+    with pytest.raises(TrimError, match="did not reach trim_tol") as info:
+        trim_numeric(FlightModel(insect, aero), trim_tol=1e-9, max_iter=1)
     assert info.value.residuals.size == 1 and info.value.residual > 1e-4
     assert aero.calls == 1  # one numeric evaluation per iteration
 
@@ -168,7 +166,7 @@ def test_start_from_a_held_body_run_reaches_the_same_hover(insect, reference_tri
     aero = _NumericOnly(TRIM_STANDIN)
     start = {"alpha_d": np.radians(35.0), "alpha_u": np.radians(35.0),
              "phi_bar": np.radians(3.0)}
-    h = trim_numeric(FlightModel(insect, aero), tol=1e-4, start=start)
+    h = trim_numeric(FlightModel(insect, aero), trim_tol=1e-4, start=start)
     assert h.residual < 1e-4
     assert aero.calls == h.iterations + 1  # the start run is one more numeric evaluation
     for name in h.free:
@@ -178,16 +176,15 @@ def test_start_from_a_held_body_run_reaches_the_same_hover(insect, reference_tri
         trim_numeric(FlightModel(insect, aero), start={"alpha": 0.5})
 
 
-def test_base_must_be_symbolic(insect):
+def test_base_must_be_symbolic():
     with pytest.raises(ValueError, match="symbolic"):
-        trim_numeric(FlightModel(insect, _NumericOnly(TRIM_STANDIN)),
-                     base=_NumericOnly(TRIM_STANDIN))
+        NumericOptions(base=_NumericOnly(TRIM_STANDIN))
 
 
 # ---- derivatives by ±Δ runs ---------------------------------------------------------------
 def test_trim_orbit_is_an_orbit_of_the_tabulated_model(insect, smooth):
     _, tr, numeric = smooth
-    tab = tabulated_model(numeric, tr, delta=0.01)
+    tab = tabulated_model(numeric, tr, NumericOptions(delta=0.01))
     r = numeric_trim_residual(FlightModel(insect, tab), tr)
     assert r["residual"] < 1e-6  # interpolation of the loads between the 256 samples
 
@@ -197,7 +194,7 @@ def test_tabulated_floquet_exponents_converge_at_second_order(insect, smooth):
     rho_ad = pf.floquet(linearize(model, tr, inputs=())).exponents
     errors = []
     for delta in (0.01, 0.005):
-        tab = tabulated_model(numeric, tr, delta=delta)
+        tab = tabulated_model(numeric, tr, NumericOptions(delta=delta))
         rho = pf.floquet(linearize(FlightModel(insect, tab), tr, inputs=())).exponents
         errors.append(np.abs(rho - rho_ad).max())
     assert errors[0] < 5e-6
@@ -207,21 +204,21 @@ def test_tabulated_floquet_exponents_converge_at_second_order(insect, smooth):
 def test_tabulate_method_and_executor_are_used(insect, smooth):
     _, tr, numeric = smooth
     ex = _Serial()
-    direct = tabulated_model(numeric, tr, samples=32, executor=ex)
+    direct = tabulated_model(numeric, tr, NumericOptions(samples=32, executor=ex))
     assert ex.submitted == 7
 
     class WithTabulate(_NumericOnly):
-        def tabulate(self, wing, phase, orbit, delta, executor=None):
-            self.seen = (phase.size, orbit.shape, tuple(delta))
+        def tabulate(self, wing, phase, orbit, delta, *, xdot=None, executor=None):
+            self.seen = (phase.size, orbit.shape, tuple(delta), xdot.shape)
             return direct
 
     aero = WithTabulate(SMOOTH_STANDIN)
-    tab = tabulated_model(FlightModel(insect, aero), tr, samples=32)
+    tab = tabulated_model(FlightModel(insect, aero), tr, NumericOptions(samples=32))
     assert tab.interpolation == "bspline"  # as asked, whatever the model's tabulate used
     np.testing.assert_array_equal(tab.derivatives, direct.derivatives)
     np.testing.assert_array_equal(tab.orbit_loads, direct.orbit_loads)
     U, T = numeric.scales.velocity, numeric.scales.time
-    assert aero.seen[:2] == (32, (32, 4))
+    assert aero.seen[:2] == (32, (32, 4)) and aero.seen[3] == (32, 4)
     assert aero.seen[2] == pytest.approx((0.01 * U, 0.01 * U, 0.01 / T))
 
 
@@ -233,7 +230,7 @@ def test_control_matrix_by_parameter_runs(insect, smooth):
     scale = np.abs(sys_ad.B(between)).max()
     errors = []
     for step in (0.02, 0.01):
-        sys = linearize_numeric(numeric, tr, parameter_step=step)
+        sys = linearize(numeric, tr, options=NumericOptions(parameter_step=step))
         assert sys.input_labels == sys_ad.input_labels
         errors.append(np.abs(sys.B(at_samples) - sys_ad.B(at_samples)).max())
     assert errors[1] < 2e-4 * scale
@@ -248,7 +245,8 @@ def test_averaged_model_matches_ad(smooth):
     ref = averaged_model(model, tr)
     errors = []
     for delta in (0.01, 0.005):
-        avg = averaged_model_numeric(numeric, tr, delta=delta, parameter_step=delta)
+        avg = averaged_model(numeric, tr, options=NumericOptions(delta=delta,
+                                                                  parameter_step=delta))
         errors.append(np.abs(np.sort_complex(np.linalg.eigvals(avg.A))
                              - np.sort_complex(np.linalg.eigvals(ref.A))).max())
     d, r = avg.derivatives, ref.derivatives
@@ -263,7 +261,9 @@ def test_averaged_model_matches_ad(smooth):
 # ---- the analysis -------------------------------------------------------------------------
 def test_analyze_numeric_summary(insect, numeric_hover, reference_trim):
     aero = _NumericOnly(TRIM_STANDIN)
-    an = analyze_numeric(insect, aero, hover=numeric_hover, bode=False)
+    an = analyze(insect, aero=aero, hover=numeric_hover, bode=False)
+    # no flow memory: the disturbance cases are not run, and no nearest hover: both said
+    assert any("not run" in n for n in an.notes) and any("nearest" in n for n in an.notes)
     s = json.loads(json.dumps(an.summary()))
     assert s["aero"] == "_NumericOnly" and s["trim"]["solver"] == "defect-correction"
     assert {"trim", "floquet", "averaged", "cycle_mean", "mode_structure",
@@ -275,3 +275,43 @@ def test_analyze_numeric_summary(insect, numeric_hover, reference_trim):
     assert np.sort_complex(an.stability.exponents) == pytest.approx(np.sort_complex(rho),
                                                                     abs=2e-3)
     assert an.stability.has_reference_structure()
+
+
+# ---- the numeric twins of the previous release: deprecated, the same numbers ---------------
+def _deprecated(name):
+    import periodic_flight.flight as flight
+
+    with pytest.warns(DeprecationWarning):
+        return getattr(flight, name)
+
+
+def test_deprecated_numeric_twins_give_the_pipelines_numbers(insect, smooth):
+    _, tr, numeric = smooth
+    options = NumericOptions(samples=32)
+    t = np.array([0.05, 0.4, 0.77])
+    old = _deprecated("linearize_numeric")(numeric, tr, samples=32)
+    new = linearize(numeric, tr, options=options)
+    np.testing.assert_array_equal(old.A(t), new.A(t))
+    np.testing.assert_array_equal(old.B(t), new.B(t))
+    old_avg = _deprecated("averaged_model_numeric")(numeric, tr)
+    new_avg = averaged_model(numeric, tr, options=NumericOptions())
+    np.testing.assert_array_equal(old_avg.A, new_avg.A)
+    d = _deprecated("averaged_derivatives_numeric")(numeric, tr)
+    np.testing.assert_array_equal(d.state_derivatives, new_avg.derivatives.state_derivatives)
+    tab = _deprecated("tabulated_model")(numeric, tr, samples=32)
+    np.testing.assert_array_equal(tab.derivatives, tabulated_model(numeric, tr,
+                                                                   options).derivatives)
+
+
+def test_deprecated_trim_and_analyze(insect, numeric_hover):
+    aero = _NumericOnly(TRIM_STANDIN)
+    with pytest.raises(TrimError, match="did not reach trim_tol"):
+        _deprecated("trim_numeric")(FlightModel(insect, aero), tol=1e-9, max_iter=1)
+    an = _deprecated("analyze_numeric")(insect, aero, hover=numeric_hover, bode=False)
+    new = analyze(insect, aero=aero, hover=numeric_hover, bode=False, disturbances=(),
+                  nearest=False)
+    np.testing.assert_array_equal(an.stability.exponents, new.stability.exponents)
+    assert an.summary()["aero"] == "_NumericOnly"
+    corrected = _deprecated("CorrectedAero").from_samples(
+        QuasiSteady(), uniform_phase(8), np.zeros((8, 3)), numeric_hover.problem.model.scales.time)
+    assert corrected.symbolic and corrected.name == "corrected"

@@ -2,7 +2,7 @@
 
 Tiny grid (25 x 48 nodes, thickness 0.3; the Re-100 demonstration insect), two cycles per
 run, the hover given (the quasi-steady trim): not the flow's accuracy, but that every stage
-of ``analyze_numeric`` runs on ``SectionCFD``: ±Δ runs, kinematic-parameter and held-body runs
+of ``analyze`` runs on ``SectionCFD``: ±Δ runs, kinematic-parameter and held-body runs
 in worker processes (``loads_many``), and the §12 cases simulated coupled with the flow,
 started on the orbit run's periodic flow.
 """
@@ -14,8 +14,7 @@ import pytest
 
 import periodic_flight.cfd as cfd
 from periodic_flight.aero import QuasiSteady
-from periodic_flight.flight import FlightModel, load_insect, trim
-from periodic_flight.flight._numeric_analyze import analyze_numeric
+from periodic_flight.flight import FlightModel, NumericOptions, analyze, load_insect, trim
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
@@ -29,12 +28,13 @@ def analysis(tmp_path_factory):
                           cache=str(tmp_path_factory.mktemp("cfd")), samples=64,
                           cycle_tol=1e9, max_cycles=2)
     model = FlightModel(insect, aero)
-    return analyze_numeric(model, hover=hover, samples=32, disturbances=("d",), bode=False)
+    return analyze(model, hover=hover, options=NumericOptions(samples=32), disturbances=("d",),
+                   bode=False, nearest=False)
 
 
 def test_every_stage_runs_on_the_section_flow(analysis):
     an = analysis
-    assert an.aero == "SectionCFD" and not an.notes
+    assert an.aero == "cfd" and not an.notes
     roots = np.concatenate([an.stability.exponents, an.stability.averaged_eigenvalues])
     assert roots.size == 8 and np.all(np.isfinite(roots))
     assert set(an.disturbances) == {"d"}

@@ -1,4 +1,4 @@
-"""Physics any sound model must show (model reference §6, §11, §13), asserted loosely.
+"""Physics any sound model must show (flight-model §6, §11, §13), asserted loosely.
 
 Not the paper's numbers (they come from a 3D flow solver): the mode structure of §11, φ̄ near
 the geometric estimate of §6, a body oscillation on the orbit far larger for the hawkmoth
@@ -12,13 +12,19 @@ import numpy as np
 import pytest
 
 from periodic_flight.aero import QuasiSteady
-from periodic_flight.flight import FlightModel, linearize, load_insect, stability_analysis, trim
+from periodic_flight.flight import (
+    FlightModel,
+    linearize,
+    load_insect,
+    nearest_hover,
+    stability_analysis,
+)
 
 
 @pytest.fixture(scope="module")
 def hawkmoth():
     model = FlightModel(load_insect("hawkmoth"), QuasiSteady())
-    return model, trim(model, nearest=True)
+    return model, nearest_hover(model)
 
 
 def test_body_oscillation_far_larger_for_the_hawkmoth(dronefly_hover, hawkmoth):

@@ -22,7 +22,7 @@ def test_dronefly_trims(dronefly_trim):
     assert xs[:, -1] == pytest.approx(xs[:, 0], abs=1e-8)
     means = np.trapezoid(xs[[0, 1, 3]], ts, axis=1)
     assert np.abs(means).max() < 1e-6
-    # Physics (model reference 13): the mean vertical force carries the weight, the angles are
+    # Physics (flight-model §13): the mean vertical force carries the weight, the angles are
     # tens of degrees, phi_bar near the geometric estimate of section 6 (about 3 deg).
     assert -r.mean_aero[1] == pytest.approx(r.weight_nd, rel=0.01)
     assert abs(r.mean_aero[0]) < 0.01 * r.weight_nd
@@ -46,17 +46,19 @@ def test_error_is_clear():
     assert err.residual == 5e-3 and "hint: free" in str(err)
 
 
-def test_plot_returns_figure(dronefly_trim):
+def test_plot_returns_a_control_plot(dronefly_trim):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig = dronefly_trim.plot()
+    cplt = dronefly_trim.plot()
     try:
-        assert len(fig.axes) == 8 and fig.axes[0].lines
+        assert cplt.axes.shape == (2, 4) and len(cplt.figure.axes) == 8
+        np.testing.assert_array_equal(cplt.lines[0, 0][0].get_ydata(), dronefly_trim.states[0])
+        assert not cplt.axes[1, 3].axison  # the eighth panel: a residual history only
     finally:
-        plt.close(fig)
+        plt.close(cplt.figure)
 
 
 _ANGLES = ("alpha_d", "alpha_u", "phi_bar")

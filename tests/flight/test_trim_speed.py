@@ -5,15 +5,16 @@ import math
 import numpy as np
 import pytest
 
-from periodic_flight.flight import _trim as trim_module
+from periodic_flight._quadrature import wingbeat_rule
+from periodic_flight.flight import _hover as hover_module
 from periodic_flight.flight import trim
-from periodic_flight.flight._hover import _wingbeat_quadrature
+from periodic_flight.flight._shooting_trim import held_body_guess
 
 
 def test_wingbeat_quadrature_exact_on_pieces():
     # Composite Gauss-Legendre: weights sum to the period; a function with kinks at the
     # breakpoints (|t - 1/2| and a ramp starting at the flip) is integrated to rounding.
-    nodes, weights = _wingbeat_quadrature(0.3)
+    nodes, weights = wingbeat_rule(0.3)
     assert weights.sum() == pytest.approx(1.0, abs=1e-14)
     assert np.all((nodes > 0) & (nodes < 1))
     f = np.abs(nodes - 0.5) ** 3 + np.maximum(nodes - 0.35, 0.0) ** 2
@@ -23,7 +24,7 @@ def test_wingbeat_quadrature_exact_on_pieces():
 
 def test_held_body_guess_close_to_trim(dronefly_model, dronefly_hover):
     """The held-body balance is within a degree of the trim, x(0) within 15 % of the orbit's."""
-    x0, params = trim_module.held_body_guess(dronefly_model)
+    x0, params = held_body_guess(dronefly_model)
     r = dronefly_hover
     for name in ("alpha_d", "alpha_u"):
         assert math.degrees(params[name]) == pytest.approx(r.params_deg[name], abs=1.0)
@@ -37,7 +38,7 @@ def test_held_body_guess_close_to_trim(dronefly_model, dronefly_hover):
 def test_second_trim_builds_nothing(dronefly_model, dronefly_hover, monkeypatch):
     built = []
 
-    class Counting(trim_module.PeriodicOrbitProblem):
+    class Counting(hover_module.PeriodicOrbitProblem):
         def __init__(self, *args, **kwargs):
             built.append("orbit")
             super().__init__(*args, **kwargs)
@@ -46,10 +47,10 @@ def test_second_trim_builds_nothing(dronefly_model, dronefly_hover, monkeypatch)
         built.append("hover")
         return hover_problem(*args, **kwargs)
 
-    hover_problem = trim_module.hover_problem
-    monkeypatch.setattr(trim_module, "PeriodicOrbitProblem", Counting)
-    monkeypatch.setattr(trim_module, "hover_problem", counting_hover_problem)
-    monkeypatch.setattr(trim_module, "held_body_problem", None)  # would fail if called
+    hover_problem = hover_module.hover_problem
+    monkeypatch.setattr(hover_module, "PeriodicOrbitProblem", Counting)
+    monkeypatch.setattr(hover_module, "hover_problem", counting_hover_problem)
+    monkeypatch.setattr(hover_module, "held_body_problem", None)  # would fail if called
     again = trim(dronefly_model)
     assert built == []
     # the same root: it starts from the last answer and stops at once

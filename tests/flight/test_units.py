@@ -1,4 +1,4 @@
-"""Non-dimensionalisation: the derived-values table of the model reference §5."""
+"""Non-dimensionalisation: the derived-values table of flight-model §5."""
 
 import pytest
 

@@ -8,7 +8,7 @@ from periodic_flight.ltp import periodic_schur
 
 from .systems import LyapunovTransformed, mathieu_A, rotation, stiff_A
 
-# The paper's monodromy matrices (hovering-insect-model.md §10), signs reconstructed there.
+# The paper's monodromy matrices (flight-model §10), signs reconstructed there.
 DF = np.array([[0.9866, -0.0002, -0.0089, -0.0157],
                [0.0002, 0.9859, -0.0005, 0.0001],
                [0.0885, 0.0057, 0.9925, -0.0003],
@@ -138,7 +138,7 @@ def test_initial_state_excites_an_oscillatory_pair_alone():
 
 
 def test_paper_monodromy_matrices():
-    # Exponents per wingbeat from the 4-digit entries printed in the paper (reference §10).
+    # Exponents per wingbeat from the 4-digit entries printed in the paper (flight-model §10).
     df = pf.floquet_exponents(DF, period=1.0)
     np.testing.assert_allclose(df, [0.0497 + 0.0959j, 0.0497 - 0.0959j, -0.0142, -0.1202],
                                atol=1e-4)

@@ -30,7 +30,7 @@ def test_linear_branch_matches_closed_form():
                                    atol=1e-10)
         assert orbit.fixed == {"F": F}
     assert "complete" in repr(branch)
-    assert branch.plot().lines["amplitude"] is not None
+    assert branch.plot().lines[0, 0][0].get_label() == "amplitude"
 
 
 def duffing(t, x, p):

@@ -3,11 +3,12 @@
 import dataclasses
 
 import casadi as ca
+import control
 import numpy as np
 import pytest
 
 import periodic_flight as pf
-from periodic_flight.shooting import OrbitPlot, PeriodicOrbitProblem
+from periodic_flight.shooting import PeriodicOrbitProblem
 
 from .systems import DUFFING_T, match, reference_flow
 
@@ -76,9 +77,10 @@ def test_floquet_of_linearisation_matches_the_shooting_multipliers(orbit):
 
 def test_plot_returns_handles(orbit):
     handle = orbit.plot()
-    assert isinstance(handle, OrbitPlot)
-    assert set(handle.lines) == {"x", "v", "multipliers"}
-    assert len(handle.axes) == 2
+    assert isinstance(handle, control.ControlPlot)
+    assert [line.get_label() for line in handle.lines[0, 0]] == ["x", "v"]
+    assert handle.lines[0, 1][0].get_label() == "multipliers"
+    assert handle.axes.shape == (1, 2)
 
 
 def test_linearize_rejects_unknown_inputs(orbit):

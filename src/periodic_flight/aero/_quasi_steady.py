@@ -1,4 +1,4 @@
-"""Quasi-steady blade-element model of a flapping flat-plate wing (aerodynamics reference §1).
+"""Quasi-steady blade-element model of a flapping flat-plate wing (aerodynamics §1).
 
 Per element at radius r (chord c, width dr), with v the velocity of the element's pitch-axis
 point relative to still air, projected on the section plane (the spanwise part dropped):
@@ -67,6 +67,10 @@ class QuasiSteady(AeroModel):
     smoothing: float = 0.05
     speed_floor: float = 1e-6
 
+    name = "quasi-steady"
+    description = ("the quasi-steady blade-element model with literature coefficients "
+                   "(Dickinson et al. 1999 fits, Sane & Dickinson rotational circulation, "
+                   "impulse-form added mass; aerodynamics §1), never fitted to the paper")
     symbolic = True
 
     def __post_init__(self):
@@ -128,6 +132,10 @@ class QuasiSteady(AeroModel):
             moment += added[1]
         out = 2.0 * ca.vertcat(force[0], force[2], moment[1])
         return ca.substitute([out], [tau, xi, xidot], [t, x, xdot])[0]
+
+    def breakpoints(self, wing: WingMotion) -> tuple[float, ...]:
+        """``()``: the loads are smooth between the kinks of the kinematics."""
+        return ()
 
     # -- blade elements ----------------------------------------------------------------------
     def _element_sums(self, wing: WingMotion, t, x, xdot):

@@ -17,7 +17,7 @@ def _validate(args: argparse.Namespace) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
-    from ._validate import validate
+    from ._solver._validate import validate
 
     figure = None
     if args.out is not None:
@@ -30,7 +30,7 @@ def _validate(args: argparse.Namespace) -> int:
 
 def register(subparsers) -> None:
     """Add the ``cfd`` command and its sub-commands to ``subparsers``."""
-    from ._validate import CASES
+    from ._solver._validate import CASES
 
     cfd = subparsers.add_parser("cfd", help="2D Navier-Stokes wing-section solver")
     sub = cfd.add_subparsers(dest="cfd_command", metavar="SUBCOMMAND")

@@ -1,21 +1,24 @@
-"""Longitudinal flight dynamics of hovering insects (model reference: hovering-insect-model.md).
+"""Longitudinal flight dynamics of hovering insects: one pipeline for every aerodynamic model.
 
-Insects as data (:func:`load_insect`), the units of §5 (:func:`reference_scales`), the prescribed
-wing kinematics of §4, the multibody equations of motion (:class:`FlightModel`), the hover
-(periodic-orbit) problem (:func:`hover_problem`) and its solution (:func:`trim`).
+Insects as data (:func:`load_insect`), the units of flight-model §5 (:func:`reference_scales`),
+the prescribed wing kinematics of §4, the multibody equations of motion (:class:`FlightModel`),
+the hover problem (:func:`hover_problem`) and its solution (:func:`trim`, :func:`nearest_hover`),
+the LTP model (:func:`linearize`), the averaged model of §11 (:func:`averaged_model`), the
+disturbance cases of §12 and the whole analysis (:func:`analyze`). Each works for every
+:class:`periodic_flight.aero.AeroModel`, symbolic or numeric; the numeric knobs are one
+:class:`NumericOptions`.
 """
 
 from ._analyze import FlightAnalysis as FlightAnalysis
 from ._analyze import analyze as analyze
-from ._analyze import paper_results as paper_results
 from ._averaged import AveragedDerivatives as AveragedDerivatives
 from ._averaged import averaged_derivatives as averaged_derivatives
 from ._averaged import averaged_model as averaged_model
+from ._capacity import max_weight_fraction as max_weight_fraction
 from ._coupled import CoupledResult as CoupledResult
 from ._coupled import coupled_simulation as coupled_simulation
 from ._coupled import make_simulator as make_simulator
-from ._defect_trim import NumericTrimResult as NumericTrimResult
-from ._defect_trim import trim_numeric as trim_numeric
+from ._deprecated import trim as trim
 from ._disturbance import DisturbanceResponse as DisturbanceResponse
 from ._disturbance import disturbance_response as disturbance_response
 from ._disturbance import disturbance_responses as disturbance_responses
@@ -37,21 +40,40 @@ from ._kinematics import stroke_angle as stroke_angle
 from ._kinematics import wing_rotation as wing_rotation
 from ._linearize import INPUT_NAMES as INPUT_NAMES
 from ._linearize import linearize as linearize
-from ._nearest import NearestHover as NearestHover
-from ._nearest import max_weight_fraction as max_weight_fraction
 from ._nearest import nearest_hover as nearest_hover
-from ._numeric_aero import CorrectedAero as CorrectedAero
-from ._numeric_aero import linearize_numeric as linearize_numeric
-from ._numeric_aero import tabulated_model as tabulated_model
-from ._numeric_analyze import analyze_numeric as analyze_numeric
-from ._numeric_averaged import averaged_derivatives_numeric as averaged_derivatives_numeric
-from ._numeric_averaged import averaged_model_numeric as averaged_model_numeric
+from ._options import NumericOptions as NumericOptions
+from ._registry import AERO_MODELS as AERO_MODELS
+from ._registry import aero_model as aero_model
+from ._report import paper_results as paper_results
 from ._stability import Mode as Mode
 from ._stability import StabilityAnalysis as StabilityAnalysis
-from ._stability import StabilityPlot as StabilityPlot
 from ._stability import stability_analysis as stability_analysis
-from ._trim import TrimError as TrimError
-from ._trim import TrimResult as TrimResult
-from ._trim import trim as trim
+from ._trim_result import DefectCorrection as DefectCorrection
+from ._trim_result import NearestChange as NearestChange
+from ._trim_result import TrimError as TrimError
+from ._trim_result import TrimResult as TrimResult
 from ._units import ReferenceScales as ReferenceScales
 from ._units import reference_scales as reference_scales
+
+__all__ = [
+    "Air", "Body", "Insect", "InsectDataError", "Kinematics", "Wing", "builtin_insects",
+    "load_insect", "ReferenceScales", "reference_scales", "flip_angle", "stroke_angle",
+    "wing_rotation", "KINEMATIC_PARAMETERS", "STATES", "FlightModel", "HoverProblem",
+    "hover_problem", "trim", "TrimResult", "TrimError", "NearestChange", "DefectCorrection",
+    "nearest_hover", "max_weight_fraction", "NumericOptions", "INPUT_NAMES", "linearize",
+    "AveragedDerivatives", "averaged_derivatives", "averaged_model", "Mode",
+    "StabilityAnalysis", "stability_analysis", "DisturbanceResponse", "disturbance_response",
+    "disturbance_responses", "CoupledResult", "coupled_simulation", "make_simulator",
+    "AERO_MODELS", "aero_model", "FlightAnalysis", "analyze", "paper_results",
+]
+
+
+def __getattr__(name):
+    """The names of the previous release, with a DeprecationWarning naming the replacement."""
+    from . import _deprecated
+
+    if name in _deprecated.REPLACEMENTS:
+        obj, replacement = _deprecated.REPLACEMENTS[name]
+        _deprecated.warn(name, replacement)
+        return obj
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

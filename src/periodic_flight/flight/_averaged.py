@@ -1,4 +1,4 @@
-r"""The classic averaged ("fixed-point") LTI model of the model reference §11.
+r"""The classic averaged ("fixed-point") LTI model of flight-model §11, for every model.
 
 The body is held at the fixed point u = w = q = θ = 0 while the wings flap with the trimmed
 kinematics; the aerodynamic derivatives are the cycle means of the derivatives of the loads
@@ -15,6 +15,19 @@ m the total mass, I the pitch inertia of body and wings about the body centre of
 over the cycle (units of §5). This is *not* :func:`periodic_flight.average` of the LTP model
 (the cycle mean of A(t) along the orbit, which keeps the intra-cycle body oscillation and the
 wing inertia): reports name them "averaged (§11)" and "cycle mean of A(t)".
+
+Two routes to the cycle-mean derivatives, chosen by what the model declares: a symbolic model
+by AD at the fixed point (one Jacobian in (x, p)), the cycle mean by the graded rule of
+:mod:`periodic_flight._quadrature` when the model declares where its loads are not smooth
+(``aero.breakpoints``), else adaptively; a numeric model by held-body ±Δ runs, the cycle
+means by composite Gauss–Legendre quadrature with a piece per kinematic phase
+(:func:`periodic_flight._quadrature.wingbeat_rule`: the runs are sampled at its nodes),
+
+    X_u = (1/2Δu) ∫₀¹ [X_A(t; Δu e_u) - X_A(t; -Δu e_u)] dt,  …,
+    X_p = (1/2δ) ∫₀¹ [X_A(t; p₀ + δ e_p) - X_A(t; p₀ - δ e_p)] dt,
+
+the body held on x = ±Δ e_j (a constant history, ẋ = 0 except θ̇ = q); its mass, pitch inertia,
+gravity and wings' weight moment are those of the same model with no aerodynamics.
 """
 
 from __future__ import annotations
@@ -25,27 +38,27 @@ import casadi as ca
 import control
 import numpy as np
 
-from ..aero import QuasiSteady
+from .._frozen import frozen_array
+from .._quadrature import adaptive_mean, graded_rule, wingbeat_rule
+from ..aero import NoAerodynamics
 from ._eom import KINEMATIC_PARAMETERS, STATES, FlightModel
-from ._linearize import (
+from ._functions import (
     INPUT_NAMES,
     REVERSAL_TIMES,
-    _AlongOrbit,
-    _cached,
-    _equations,
-    _input_parameters,
+    AlongOrbit,
     aero_loads_function,
+    cached,
+    equations,
+    input_parameters,
     kink_times,
     trim_parameters,
 )
+from ._options import NumericOptions
+from ._runs import run_many
 
-__all__ = ["AveragedDerivatives", "averaged_derivatives", "averaged_model", "fixed_point_rule"]
+__all__ = ["AveragedDerivatives", "averaged_derivatives", "averaged_model"]
 
-
-def _frozen(a):
-    a = np.array(a, dtype=float)
-    a.setflags(write=False)
-    return a
+_INPUTS = ("stroke_amplitude", "phi_bar", "alpha_d", "alpha_u")
 
 
 @dataclass(frozen=True, repr=False, eq=False)
@@ -92,10 +105,10 @@ class AveragedDerivatives:
 
     def __post_init__(self):
         for name in ("state_derivatives", "input_derivatives", "mean_loads"):
-            object.__setattr__(self, name, _frozen(getattr(self, name)))
+            object.__setattr__(self, name, frozen_array(getattr(self, name)))
         weight = self.mass * self.gravity
         net = self.mean_loads + np.array([0.0, weight, self.wing_weight_moment])
-        object.__setattr__(self, "imbalance", _frozen(net))
+        object.__setattr__(self, "imbalance", frozen_array(net))
 
     @property
     def weight(self) -> float:
@@ -140,19 +153,21 @@ class AveragedDerivatives:
                 f"imbalance/weight (X, Z, M)=({rel}))")
 
 
-def averaged_derivatives(model: FlightModel, trim, *,
-                         inputs=("stroke_amplitude", "phi_bar", "alpha_d", "alpha_u"),
-                         ) -> AveragedDerivatives:
+def averaged_derivatives(model: FlightModel, trim, *, inputs=_INPUTS,
+                         options: NumericOptions | None = None) -> AveragedDerivatives:
     r"""Cycle-mean aerodynamic derivatives with the body held at the fixed point (§11).
 
     Parameters
     ----------
     model : FlightModel
-        The trimmed model (symbolic aerodynamics).
+        The trimmed model (symbolic or numeric aerodynamics).
     trim : TrimResult
         Supplies the kinematic parameters p₀ (the orbit itself is not used).
     inputs : sequence of str
         Kinematic parameters for the control derivatives.
+    options : NumericOptions, optional
+        A numeric model: ``delta``, ``parameter_step``, ``nodes``, ``executor`` of the
+        held-body runs.
 
     Returns
     -------
@@ -160,30 +175,34 @@ def averaged_derivatives(model: FlightModel, trim, *,
 
     Notes
     -----
-    ``∂L/∂x`` and ``∂L/∂p`` by AD at ``(t, x = 0, p₀)`` (one Jacobian in (x, p), built once per
-    model), L the aerodynamic loads at zero body acceleration (the rate derivatives are
-    neglected, as in the paper); I = ∫ I(t) dt. The wings' weight moment M_G enters only the
-    reported imbalance: like §11 the model drops its θ-derivative (−g S̄_z, small).
-
-    Cycle means, for :class:`~periodic_flight.aero.QuasiSteady` loads, by a fixed composite
-    Gauss–Legendre rule (:func:`fixed_point_rule`): with the body at rest every element's
-    velocity ``r φ̇ (n × x_w)`` vanishes exactly at the stroke reversals, so the sharp features
-    of the loads (the speed floor ε, the smoothed lift sign) all sit at t = 0, ½, where the
-    panels are graded geometrically. Other aerodynamic models: adaptive Gauss–Legendre
+    Symbolic: ``∂L/∂x`` and ``∂L/∂p`` by AD at ``(t, x = 0, p₀)`` (one Jacobian in (x, p),
+    built once per model), L the aerodynamic loads at zero body acceleration (the rate
+    derivatives are neglected, as in the paper); I = ∫ I(t) dt. The wings' weight moment M_G
+    enters only the reported imbalance: like §11 the model drops its θ-derivative (−g S̄_z,
+    small). Cycle means by :func:`periodic_flight._quadrature.graded_rule` split at the kinks
+    of the kinematics and at the model's ``breakpoints`` (the quasi-steady model: with the body
+    at rest every element's velocity vanishes exactly at the stroke reversals, where the panels
+    are graded), or, for a model that does not declare them, by adaptive Gauss–Legendre
     quadrature (8/16 nodes, panels bisected to a relative 1e-9).
+
+    Numeric: 1 + 6 + 2·len(inputs) held-body runs at the nodes of the wingbeat rule (module
+    notes), through the model's ``loads_many`` in one batch.
     """
-    names = _input_parameters(inputs)
+    names = input_parameters(inputs)
+    if not model.aero.symbolic:
+        return _by_runs(model, trim, names, options or NumericOptions())
     p0 = trim_parameters(trim)
     cols = tuple(KINEMATIC_PARAMETERS.index(n) for n in names)
     parts = _fixed_point_parts(model, cols)
     breaks = kink_times(model)
-    if isinstance(model.aero, QuasiSteady):
-        t, w = fixed_point_rule(breaks)
+    own = model.aero.breakpoints(model.wing_motion(dict(trim.params)))
+    if own is not None:  # the loads' kinks are known: a fixed rule graded at the reversals
+        t, w = graded_rule(tuple(breaks) + tuple(own), REVERSAL_TIMES)
         mean = np.tensordot(w, parts(t, np.zeros((4, t.size)), p0), axes=(0, 0))
     else:  # features elsewhere (e.g. the nodes of a table in phase): adaptive quadrature
-        at_rest = _AlongOrbit(parts, lambda ts: np.zeros((4,) + np.shape(ts)), p0,
-                              (3, parts.cols), breaks)
-        mean = at_rest.mean(breakpoints=breaks)
+        at_rest = AlongOrbit(parts, lambda ts: np.zeros((4,) + np.shape(ts)), p0,
+                             (3, parts.cols), breaks)
+        mean = adaptive_mean(at_rest, at_rest.shape, breaks)
     sc = model.scales
     return AveragedDerivatives(
         insect=model.insect.name, state_derivatives=mean[:, :4],
@@ -192,64 +211,54 @@ def averaged_derivatives(model: FlightModel, trim, *,
         mean_loads=mean[:, -2], wing_weight_moment=float(mean[1, -1]))
 
 
-#: Grading of the fixed-point rule: panel ends t_r ± w₀ σᵏ (k < levels) at each reversal t_r,
-#: down to 0.02 · 0.25¹⁴ ≈ 7e-11 wingbeats, below the time scale ε / |dv/dt| of the speed
-#: floor; 12 nodes per panel.
-_GRADING = {"width": 0.02, "ratio": 0.25, "levels": 15, "nodes": 12}
-
-
-def fixed_point_rule(breakpoints=()) -> tuple[np.ndarray, np.ndarray]:
-    r"""Nodes and weights of the cycle means at the fixed point, composite Gauss–Legendre.
-
-    Parameters
-    ----------
-    breakpoints : sequence of float
-        Further panel ends in [0, 1) (the kinks of the kinematics).
-
-    Returns
-    -------
-    t : (n,) ndarray
-        Nodes in [0, 1] (wingbeats).
-    w : (n,) ndarray
-        Weights, ``∫₀¹ g dt ≈ Σ w_i g(t_i)``.
-
-    Notes
-    -----
-    Panels: 16 uniform, split at ``breakpoints`` and at ``t_r ± w₀ σᵏ``, k = 0 … K−1, next to
-    each stroke reversal t_r ∈ {0, ½, 1} (w₀ = 0.02, σ = ¼, K = 15); 12 nodes each (exact for
-    polynomials of degree 23 per panel). A geometric mesh resolves a feature of any width down
-    to the smallest panel at a cost logarithmic in its width. Measured for the quasi-steady
-    dronefly hover: the means of :func:`averaged_derivatives` agree with an adaptive
-    (8/16-node, relative 1e-9) quadrature to 4e-14 of the largest entry and 1e-10 relative
-    entry by entry, with 960 nodes instead of ~15 000.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from periodic_flight.flight._averaged import fixed_point_rule
-    >>> t, w = fixed_point_rule((0.15, 0.35, 0.65, 0.85))
-    >>> eps = 1e-8                        # |t - ½| smoothed on the scale ε
-    >>> exact = 0.5 * np.hypot(0.5, eps) + eps**2 * np.arcsinh(0.5 / eps)
-    >>> bool(abs(w @ np.hypot(t - 0.5, eps) / exact - 1) < 1e-13)
-    True
-    """
-    g = _GRADING
-    steps = g["width"] * g["ratio"] ** np.arange(g["levels"])
-    graded = [r + s * steps for r in REVERSAL_TIMES + (1.0,) for s in (-1.0, 1.0)]
-    edges = np.concatenate([np.linspace(0.0, 1.0, 17), np.mod(breakpoints, 1.0), *graded])
-    edges = np.unique(edges[(edges >= 0.0) & (edges <= 1.0)])
-    c, b = np.polynomial.legendre.leggauss(g["nodes"])
-    h = np.diff(edges)
-    mid = 0.5 * (edges[1:] + edges[:-1])
-    t = (mid[:, None] + 0.5 * h[:, None] * c[None, :]).ravel()
-    w = (0.5 * h[:, None] * b[None, :]).ravel()
-    return t, w
+def _by_runs(model: FlightModel, trim, names, options: NumericOptions) -> AveragedDerivatives:
+    """The cycle means of held-body ±Δ and ±δp runs (numeric models, module notes)."""
+    sc = model.scales
+    tq, wq = wingbeat_rule(model.insect.kinematics.rotation_duration, int(options.nodes))
+    order = np.argsort(tq)
+    tq, wq = tq[order], wq[order]
+    n = tq.size
+    t = sc.time * tq
+    params = dict(trim.params)
+    d = options.delta_si(sc)
+    rest = np.zeros((n, 4))
+    wing0 = model.wing_motion(params)
+    calls = [(wing0, t, rest, rest)]
+    for j in range(3):
+        for sign in (1.0, -1.0):
+            x = rest.copy()
+            x[:, j] = sign * d[j]
+            xdot = rest.copy()
+            xdot[:, 3] = x[:, 2]  # θ̇ = q on the held body
+            calls.append((wing0, t, x, xdot))
+    step = options.parameter_step
+    for name in names:
+        for sign in (1.0, -1.0):
+            p = dict(params)
+            p[name] = p[name] + sign * step
+            calls.append((model.wing_motion(p), t, rest, rest))
+    out = run_many(model, calls, options)
+    scale = np.array([sc.force, sc.force, sc.moment])
+    means = np.array([wq @ v for v in out]) / scale  # (runs, 3), units of §5
+    state = np.zeros((3, 4))
+    for j in range(3):
+        state[:, j] = (means[1 + 2 * j] - means[2 + 2 * j]) / (2.0 * d[j] / sc.state[j])
+    control = np.zeros((3, len(names)))
+    for k in range(len(names)):
+        control[:, k] = (means[7 + 2 * k] - means[8 + 2 * k]) / (2.0 * step)
+    inertial = averaged_derivatives(FlightModel(model.insect, NoAerodynamics(),
+                                                gravity=model.gravity), trim, inputs=())
+    return AveragedDerivatives(
+        insect=model.insect.name, state_derivatives=state, input_derivatives=control,
+        inputs=tuple(names), mass=inertial.mass, pitch_inertia=inertial.pitch_inertia,
+        gravity=inertial.gravity, mean_loads=means[0],
+        wing_weight_moment=inertial.wing_weight_moment)
 
 
 def _fixed_point_parts(model: FlightModel, cols: tuple):
     """``(∂L/∂x, ∂L/∂p_cols, L, (I, M_G, 0))`` at x = 0 as one (3, 4 + m + 2) function (cached)."""
     def build():
-        t, x, p, eq = _equations(model)
+        t, x, p, eq = equations(model)
         loads = aero_loads_function(model)(t, x, p)
         z = ca.vertcat(x, *[p[i] for i in cols])  # one Jacobian: shared AD sweeps
         parts = ca.horzcat(ca.jacobian(loads, z), loads,
@@ -257,11 +266,11 @@ def _fixed_point_parts(model: FlightModel, cols: tuple):
         parts = ca.substitute(parts, x, ca.DM.zeros(4))
         return ca.Function("parts", [t, x, p], [parts], ["t", "x", "p"], ["parts"])
 
-    return _cached(model, ("parts", cols), build)
+    return cached(model, ("parts", cols), build)
 
 
-def averaged_model(model: FlightModel, trim, *,
-                   inputs=("stroke_amplitude", "phi_bar", "alpha_d", "alpha_u"),
+def averaged_model(model: FlightModel, trim, *, inputs=_INPUTS,
+                   options: NumericOptions | None = None,
                    name: str | None = None) -> control.StateSpace:
     r"""The classic averaged LTI model of §11 (body at the fixed point, no wing inertia).
 
@@ -271,11 +280,13 @@ def averaged_model(model: FlightModel, trim, *,
     Parameters
     ----------
     model : FlightModel
-        The trimmed model (symbolic aerodynamics).
+        The trimmed model (symbolic or numeric aerodynamics).
     trim : TrimResult
         The hover (its kinematic parameters).
     inputs : sequence of str
         Kinematic parameters that become inputs (signal names as in :func:`linearize`).
+    options : NumericOptions, optional
+        A numeric model: the knobs of the held-body runs (:func:`averaged_derivatives`).
     name : str, optional
         Default ``"<insect>$averaged_fixed_point"``.
 
@@ -299,4 +310,5 @@ def averaged_model(model: FlightModel, trim, *,
     >>> lti = averaged_model(model, trim(model))                 # doctest: +SKIP
     >>> lti.derivatives.relative_imbalance                       # doctest: +SKIP
     """
-    return averaged_derivatives(model, trim, inputs=inputs).statespace(name=name)
+    return averaged_derivatives(model, trim, inputs=inputs, options=options).statespace(
+        name=name)

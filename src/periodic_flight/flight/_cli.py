@@ -52,18 +52,18 @@ def _analyze(args: argparse.Namespace) -> int:
 
     from ..cfd import CFDError
     from ._analyze import analyze
-    from ._trim import TrimError
+    from ._registry import aero_model
+    from ._trim_result import TrimError
 
     cases = tuple(c for c in args.cases.split(",") if c) if args.cases else ()
-    aero = args.aero
-    if aero == "cfd":
-        from ..cfd import SectionCFD
-
-        try:
-            aero = SectionCFD(cycle_tol=args.cfd_cycle_tol, max_cycles=args.cfd_max_cycles)
-        except ValueError as exc:
-            print(f"error: --cfd-cycle-tol / --cfd-max-cycles: {exc}")
-            return 2
+    options = ({"cycle_tol": args.cfd_cycle_tol, "max_cycles": args.cfd_max_cycles}
+               if args.aero == "cfd" else {})
+    try:
+        aero = aero_model(args.aero, **options)
+    except ValueError as exc:
+        which = " / ".join(f"--cfd-{k.replace('_', '-')}" for k in options) or "--aero"
+        print(f"error: {which}: {exc}")
+        return 2
     try:
         an = analyze(args.insect, aero=aero, nearest=not args.no_nearest,
                      disturbances=cases, bode=not args.no_bode,
@@ -102,6 +102,8 @@ def _analyze(args: argparse.Namespace) -> int:
 
 def register(subparsers) -> None:
     """Add the flight commands to ``subparsers``."""
+    from ._registry import AERO_MODELS
+
     p = subparsers.add_parser("insects", help="list the built-in insects",
                               description="List the built-in insects and their main data.")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
@@ -109,11 +111,11 @@ def register(subparsers) -> None:
 
     a = subparsers.add_parser(
         "analyze", help="trim, Floquet, averaged models, disturbances, Bode of one insect",
-        description="Complete hover analysis of one insect (model reference sections 8-12): "
+        description="Complete hover analysis of one insect (flight-model sections 8-12): "
                     "writes summary.json, report.md, figures and orbit.npz.")
     a.add_argument("insect", help="a built-in insect (see 'periodic-flight insects') or a "
                                   "TOML file")
-    a.add_argument("--aero", default="quasi-steady", choices=["quasi-steady", "cfd"],
+    a.add_argument("--aero", default="quasi-steady", choices=list(AERO_MODELS),
                    help="aerodynamic model: quasi-steady (default) or cfd (2D Navier-Stokes "
                         "of the r2 section, strip similarity; minutes, cached)")
     a.add_argument("--cfd-cycle-tol", type=float, default=0.005,

@@ -1,9 +1,11 @@
-r"""Flight equations of motion integrated together with the section flow (model reference §12).
+r"""Flight equations of motion integrated together with a flow that has memory (flight-model §12).
 
 The paper validates its linear models by simulating the full equations of motion coupled with
-the flow solver. Here the body state x = (u, w, q, θ) and the 2D section flow
-(:class:`periodic_flight.cfd.CoupledSection`) advance together, loosely coupled (serial
-staggered), one adaptive flow step at a time. With L = (X_A, Z_A, M_A) the aerodynamic loads
+the flow solver. Here the body state x = (u, w, q, θ) and the flow of an aerodynamic model with
+flow memory (``aero.memory``: its :meth:`~periodic_flight.aero.AeroModel.coupled_flow`, a
+:class:`~periodic_flight.aero.CoupledFlow`, e.g. the 2D section flow of
+:class:`periodic_flight.cfd.SectionCFD`) advance together, loosely coupled (serial staggered),
+one step of the flow's own choosing at a time. With L = (X_A, Z_A, M_A) the aerodynamic loads
 and f the model's own equations of motion (§3) with the loads given,
 ẋ = f(t, x, L) (``FlightModel.equations_si`` with an aerodynamic model that returns L, so the
 wing-inertial and gravity terms are the CasADi model's, exact), one step tₖ → tₖ₊₁ is
@@ -38,11 +40,14 @@ import casadi as ca
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
+from .._frozen import freeze_fields
+from .._quadrature import uniform_phase
 from ..aero import AeroModel, WingMotion
-from ..cfd import CoupledSection, SectionCFD
 from ._eom import STATES, FlightModel
+from ._options import NumericOptions
+from ._runs import orbit_samples
 
-__all__ = ["CoupledResult", "coupled_simulation", "make_simulator"]
+__all__ = ["CoupledResult", "coupled_simulation", "make_simulator", "orbit_simulator"]
 
 _COUPLINGS = ("extrapolate", "hold")
 
@@ -78,7 +83,7 @@ def equations_with_loads(model: FlightModel, params: Mapping | None = None) -> c
     return ca.Function("f", [t, x, loads], [xdot], ["t", "x", "loads"], ["xdot"])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class CoupledResult:
     """States and loads of a simulation coupled with the flow.
 
@@ -108,27 +113,38 @@ class CoupledResult:
     coupling: str = "extrapolate"
     steps: int = 0
 
+    def __post_init__(self):
+        freeze_fields(self, ("timepts", "states", "step_times", "step_states", "step_loads"))
+
     def __repr__(self) -> str:
         return (f"CoupledResult(t=[{self.timepts[0]:.4g}, {self.timepts[-1]:.4g}] wingbeats, "
                 f"{self.steps} steps, coupling={self.coupling!r})")
 
-    def plot(self, axes=None):
-        """Plot the four states and the loads against time; return the axes (5,)."""
+    def plot(self, *, fig=None):
+        """The four states and the loads X_A, Z_A against time.
+
+        Returns
+        -------
+        control.ControlPlot
+            ``axes`` (5, 1): u, w, q, θ, the forces.
+        """
+        import control
         import matplotlib.pyplot as plt
 
-        if axes is None:
-            _, axes = plt.subplots(5, 1, sharex=True, figsize=(7, 9))
+        fig = fig or plt.figure(figsize=(7, 9))
+        axes = fig.subplots(5, 1, sharex=True).reshape(5, 1)
+        lines = np.empty((5, 1), dtype=object)
         labels = ("u/U", "w/U", "qT", "θ (rad)")
         for k in range(4):
-            axes[k].plot(self.timepts, self.states[k])
-            axes[k].set_ylabel(labels[k])
-        for k, name in enumerate(("$X_A$", "$Z_A$")):
-            axes[4].plot(self.step_times, self.step_loads[:, k], label=name)
-        axes[4].set_ylabel("N")
-        axes[4].legend()
-        axes[4].set_xlabel("t / T")
-        axes[0].set_title(f"coupled with the section flow ({self.coupling}, {self.steps} steps)")
-        return axes
+            lines[k, 0] = axes[k, 0].plot(self.timepts, self.states[k])
+            axes[k, 0].set_ylabel(labels[k])
+        lines[4, 0] = [axes[4, 0].plot(self.step_times, self.step_loads[:, k], label=name)[0]
+                       for k, name in enumerate(("$X_A$", "$Z_A$"))]
+        axes[4, 0].set_ylabel("N")
+        legend = axes[4, 0].legend()
+        axes[4, 0].set_xlabel("t / T")
+        axes[0, 0].set_title(f"coupled with the flow ({self.coupling}, {self.steps} steps)")
+        return control.ControlPlot(lines, axes, fig, legend)
 
 
 def _rk4(f, t, x, h, l0, l1):
@@ -150,11 +166,11 @@ def _timepts(timepts) -> np.ndarray:
     return t
 
 
-def coupled_simulation(model: FlightModel, x_init, timepts, *, aero: SectionCFD | None = None,
+def coupled_simulation(model: FlightModel, x_init, timepts, *, aero: AeroModel | None = None,
                        initial_flow=None, params: Mapping | None = None,
                        coupling: str = "extrapolate", flow=None,
                        max_steps: int = 1_000_000) -> CoupledResult:
-    r"""Integrate the equations of motion coupled with the section flow (module docstring).
+    r"""Integrate the equations of motion coupled with the flow (module docstring).
 
     Parameters
     ----------
@@ -164,19 +180,21 @@ def coupled_simulation(model: FlightModel, x_init, timepts, *, aero: SectionCFD 
         (u/U, w/U, qT, θ) at ``timepts[0]`` (§5).
     timepts : (nt,) array_like
         Output times (wingbeats), increasing; the simulation starts at ``timepts[0]``.
-    aero : SectionCFD, optional
-        The flow model; default ``model.aero``.
-    initial_flow : periodic_flight.cfd.FlowState, optional
-        Flow at ``timepts[0]`` (e.g. from a periodic run); default: started from rest.
+    aero : AeroModel, optional
+        The flow model (``memory``: it has :meth:`~periodic_flight.aero.AeroModel.coupled_flow`);
+        default ``model.aero``.
+    initial_flow : object, optional
+        Flow at ``timepts[0]``, a state of the model's
+        :meth:`~periodic_flight.aero.AeroModel.periodic_flow`; default: started from rest.
     params : mapping, optional
         Kinematic parameters (rad), e.g. ``trim.params``; default the data's.
     coupling : {"extrapolate", "hold"}
         Body motion seen by the flow over a step: extrapolated with the last ẋ (order 2) or
         held (order 1).
-    flow : object, optional
+    flow : CoupledFlow, optional
         A ready coupled flow instead of ``aero``: any object with ``time`` (s), ``loads()`` →
-        (3,) SI and ``advance(body, rate)`` (one step, SI; see
-        :class:`periodic_flight.cfd.CoupledSection`), at time ``timepts[0]`` T.
+        (3,) SI and ``advance(body, rate)`` (one step, SI;
+        :class:`~periodic_flight.aero.CoupledFlow`), at time ``timepts[0]`` T.
     max_steps : int
         Raise after this many steps.
 
@@ -187,13 +205,14 @@ def coupled_simulation(model: FlightModel, x_init, timepts, *, aero: SectionCFD 
     Raises
     ------
     TypeError
-        ``aero`` (or ``model.aero``) is not a :class:`SectionCFD` and no ``flow`` is given.
+        ``aero`` (or ``model.aero``) has no flow memory (no coupled flow) and no ``flow`` is
+        given.
     ValueError
         Bad ``x_init``, ``timepts``, ``coupling``, or a ``flow`` at another time.
     RuntimeError
         ``max_steps`` reached, or a non-finite state.
-    periodic_flight.cfd.CFDError
-        A failure of the flow solver.
+    Exception
+        A failure of the flow solver (its own error, e.g. ``periodic_flight.cfd.CFDError``).
 
     Notes
     -----
@@ -221,11 +240,12 @@ def coupled_simulation(model: FlightModel, x_init, timepts, *, aero: SectionCFD 
     f = equations_with_loads(model, params)
     if flow is None:
         aero = model.aero if aero is None else aero
-        if not isinstance(aero, SectionCFD):
-            raise TypeError(f"aero={aero!r}: the coupled simulation runs a SectionCFD flow; "
-                            "pass aero=SectionCFD(...) or a ready flow=")
-        flow = CoupledSection(aero, model.wing_motion(params), x[:3], t0=t,
-                              initial_flow=initial_flow)
+        flow = aero.coupled_flow(model.wing_motion(params), x[:3], t0=t,
+                                 initial_flow=initial_flow)
+        if flow is None:
+            raise TypeError(f"aero={aero!r}: {aero.name} has no flow memory (memory = False), "
+                            "so there is no flow to couple with; pass a model that has "
+                            "(e.g. periodic_flight.cfd.SectionCFD) or a ready flow=")
     elif abs(flow.time - t) > 1e-9 * max(1.0, abs(t)) * sc.time:
         raise ValueError(f"flow is at t = {flow.time:.6g} s, timepts[0] T = {t:.6g} s: start "
                          "the simulation at the flow's time")
@@ -258,7 +278,7 @@ def coupled_simulation(model: FlightModel, x_init, timepts, *, aero: SectionCFD 
                          step_loads=np.array(ls), coupling=coupling, steps=len(ts) - 1)
 
 
-def make_simulator(model: FlightModel, aero: SectionCFD | None = None, *,
+def make_simulator(model: FlightModel, aero: AeroModel | None = None, *,
                    params: Mapping | None = None, initial_flow=None,
                    coupling: str = "extrapolate") -> Callable[[np.ndarray, np.ndarray],
                                                               np.ndarray]:
@@ -267,12 +287,13 @@ def make_simulator(model: FlightModel, aero: SectionCFD | None = None, *,
     Parameters
     ----------
     model : FlightModel
-    aero : SectionCFD, optional
-        Default ``model.aero``.
+    aero : AeroModel, optional
+        A model with flow memory; default ``model.aero``.
     params : mapping, optional
         Kinematic parameters (rad) of the hover, e.g. ``trim.params``.
-    initial_flow : periodic_flight.cfd.FlowState, optional
-        Flow at ``timepts[0]`` (a converged hover cycle's state); default from rest.
+    initial_flow : object, optional
+        Flow at ``timepts[0]`` (a converged hover cycle's state, ``aero.periodic_flow``);
+        default from rest.
     coupling : {"extrapolate", "hold"}
 
     Returns
@@ -288,3 +309,22 @@ def make_simulator(model: FlightModel, aero: SectionCFD | None = None, *,
                                   params=params, coupling=coupling).states
 
     return simulate
+
+
+def orbit_simulator(model: FlightModel, trim, options: NumericOptions | None = None, *,
+                    coupling: str = "extrapolate"):
+    """The ``simulate`` hook of the disturbance cases for a model with flow memory.
+
+    The coupled simulation (:func:`make_simulator`) started on the converged flow of the orbit
+    run (``aero.periodic_flow`` of the trim's orbit at the ``options.samples`` uniform
+    samples: the run of the ±Δ table, a cache hit after it).
+
+    Returns
+    -------
+    callable
+        ``simulate(x_init, timepts) -> (4, nt)``.
+    """
+    options = options or NumericOptions()
+    t, x, _ = orbit_samples(model, trim, uniform_phase(options.samples))
+    flow = model.aero.periodic_flow(model.wing_motion(dict(trim.params)), t, x)
+    return make_simulator(model, params=trim.params, initial_flow=flow, coupling=coupling)

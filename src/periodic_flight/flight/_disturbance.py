@@ -1,4 +1,4 @@
-r"""Validation of the linear hover models by nonlinear simulation (model reference §12).
+r"""Validation of the linear hover models by nonlinear simulation (flight-model §12).
 
 Start on the hover orbit plus a disturbance, x(0) = x₀(0) + δx(0), integrate the full equations
 of motion ẋ = f(t, x, p₀) and compare the perturbation δx_nl(t) = x(t) - x₀(t) with the
@@ -23,7 +23,13 @@ import casadi as ca
 import numpy as np
 import scipy.linalg as sla
 
+from .._frozen import frozen_array
+from ..ltp import average, floquet
+from ._averaged import averaged_model
+from ._coupled import orbit_simulator
 from ._eom import STATES
+from ._linearize import linearize
+from ._options import NumericOptions
 from ._stability import _LABELS, identify_modes
 
 __all__ = ["DisturbanceResponse", "disturbance_response", "disturbance_responses"]
@@ -59,13 +65,7 @@ def _case(case) -> str:
         return case
     if isinstance(case, str) and case in _BY_NAME:
         return _BY_NAME[case]
-    raise ValueError(f"case={case!r}: use one of {_VALID} (model reference §12)")
-
-
-def _frozen(a):
-    a = np.array(a, dtype=float)
-    a.setflags(write=False)
-    return a
+    raise ValueError(f"case={case!r}: use one of {_VALID} (flight-model §12)")
 
 
 def relative_errors(prediction, nonlinear) -> dict:
@@ -106,9 +106,10 @@ class DisturbanceResponse:
         ``"Floquet (LTP)"``, ``"averaged (§11)"``, ``"cycle mean of A(t)"`` → per-state
         (``u, w, q, theta``) and ``"overall"`` relative errors (see :func:`disturbance_response`).
     simulated_by : str
-        ``"cvodes"`` (the quasi-steady full model) or ``"simulate"`` (the user's hook).
+        ``"cvodes"`` (the full symbolic model) or ``"simulate"`` (the hook: a simulation
+        coupled with the flow, or the user's).
     hover : str
-        ``"standard trim"``, or what the nearest hover changed (:meth:`NearestHover.describe`).
+        ``"standard trim"``, or what the nearest hover changed (:meth:`TrimResult.describe`).
     """
 
     case: str
@@ -128,7 +129,7 @@ class DisturbanceResponse:
 
     def __post_init__(self):
         for key in ("timepts", "initial_state", "nonlinear", *_PREDICTIONS):
-            object.__setattr__(self, key, _frozen(getattr(self, key)))
+            object.__setattr__(self, key, frozen_array(getattr(self, key)))
         object.__setattr__(self, "errors", MappingProxyType({
             _NAMES[k]: MappingProxyType(relative_errors(getattr(self, k), self.nonlinear))
             for k in _PREDICTIONS}))
@@ -162,30 +163,34 @@ class DisturbanceResponse:
 
         Returns
         -------
-        matplotlib.figure.Figure
+        control.ControlPlot
+            ``axes`` (2, 2): δu, δw / δq, δθ; ``lines[i, j]`` the four series of each.
         """
+        import control
         import matplotlib.pyplot as plt
 
         fig = fig or plt.figure(figsize=(11, 6.5), layout="constrained")
-        axes = fig.subplots(2, 2, sharex=True).ravel()
+        grid = fig.subplots(2, 2, sharex=True)
+        axes = grid.ravel()
+        lines = np.empty(grid.shape, dtype=object)
         labels = ("δu / U", "δw / U", "δq · T", "δθ (rad)")
         series = (("nonlinear", "nonlinear simulation", "-", 1.8, "k"),
                   ("ltp", _NAMES["ltp"], "--", 1.4, "C0"),
                   ("averaged", _NAMES["averaged"], ":", 1.8, "C3"),
                   ("cycle_mean", _NAMES["cycle_mean"], "-.", 1.0, "C2"))
         for k, ax in enumerate(axes):
-            for key, label, ls, lw, color in series:
-                ax.plot(self.timepts, getattr(self, key)[k], ls=ls, lw=lw, color=color,
-                        label=label)
+            lines.flat[k] = [ax.plot(self.timepts, getattr(self, key)[k], ls=ls, lw=lw,
+                                     color=color, label=label)[0]
+                             for key, label, ls, lw, color in series]
             ax.set_ylabel(labels[k])
             ax.axhline(0.0, color="0.85", lw=0.6, zorder=0)
         for ax in axes[2:]:
             ax.set_xlabel("t / T (wingbeats)")
-        axes[0].legend(fontsize="small")
+        legend = axes[0].legend(fontsize="small")
         err = "; ".join(f"{k}: {v['overall']:.2g}" for k, v in self.errors.items())
         fig.suptitle(f"{self.insect}, {self.hover}\ncase ({self.case}): {self.description}\n"
                      f"relative errors: {err}", fontsize="medium")
-        return fig
+        return control.ControlPlot(lines, grid, fig, legend)
 
 
 # ---- shared pieces: linear models, time grid and the integrator ---------------------------
@@ -201,6 +206,7 @@ class _Context:
     integrate: Callable
     reference: np.ndarray  # (4, nt): x₀(t_i)
     x0: np.ndarray
+    simulate: Callable | None  # None: the CVODES integration of the full model
 
 
 def default_horizon(exponents) -> int:
@@ -267,41 +273,36 @@ def _transition(fd, timepts) -> np.ndarray:
     return out.real
 
 
-def _context(model, trim, *, horizon, timepts, sys, averaged, cycle_mean,
-             simulate=None) -> _Context:
-    from ..ltp import average, floquet
-    from ._averaged import averaged_model
-    from ._linearize import linearize
-
-    own = getattr(getattr(trim, "problem", None), "model", None)
-    if own is not None and own.insect.name != model.insect.name:
-        raise ValueError(f"trim: a hover of {own.insect.name!r}, but model is of "
+def _context(model, trim, *, horizon, timepts, sys, averaged, cycle_mean, simulate=None,
+             options=None) -> _Context:
+    if trim.insect != model.insect.name:
+        raise ValueError(f"trim: a hover of {trim.insect!r}, but model is of "
                          f"{model.insect.name!r}; pass the trim of this model")
-    if not model.aero.symbolic and simulate is None:
-        raise ValueError(f"model: its aerodynamics ({type(model.aero).__name__}) are numeric, "
-                         "so the nonlinear simulation needs simulate= (e.g. "
-                         "flight.make_simulator(model, aero) for the coupled flow simulation)")
+    if not model.aero.symbolic and simulate is None and not model.aero.memory:
+        raise ValueError(f"model: its aerodynamics ({model.aero.name}) are numeric and have no "
+                         "flow to simulate with the body (memory = False), so the nonlinear "
+                         "simulation needs simulate=")
     if timepts is not None or horizon is not None:  # validate before the costly parts
         _grid(timepts, horizon, [1.0])
-    sys = linearize(model, trim) if sys is None else sys
+    sys = linearize(model, trim, options=options) if sys is None else sys
     fd = floquet(sys)
     t = _grid(timepts, horizon, fd.exponents)
-    averaged = averaged_model(model, trim) if averaged is None else averaged
+    averaged = averaged_model(model, trim, options=options) if averaged is None else averaged
     cycle_mean = average(sys) if cycle_mean is None else cycle_mean
+    if simulate is None and not model.aero.symbolic:  # flow memory: coupled with the flow
+        simulate = orbit_simulator(model, trim, options)
     integrate = _integrator(trim, t)
     x0 = np.asarray(trim.x0, dtype=float)
-    describe = getattr(trim, "describe", None)  # a NearestHover says what it changed
     transition = {"ltp": _transition(fd, t)}
     for key, lti in (("averaged", averaged), ("cycle_mean", cycle_mean)):
         A = np.asarray(lti.A, dtype=float)
         transition[key] = np.stack([sla.expm(A * ti) for ti in t])
-    # with a user's simulation the orbit x₀(t) comes from the same simulation, so that its own
+    # with a simulation hook the orbit x₀(t) comes from the same simulation, so that its own
     # integration error (or a flow that is not exactly periodic) is not counted as model error
     reference = integrate(x0) if simulate is None else _simulated(simulate, x0, t)
-    return _Context(insect=model.insect.name,
-                    hover="standard trim" if describe is None else describe(),
-                    timepts=t, floquet=fd, transition=transition, integrate=integrate,
-                    reference=reference, x0=x0)
+    return _Context(insect=model.insect.name, hover=trim.describe(), timepts=t, floquet=fd,
+                    transition=transition, integrate=integrate, reference=reference, x0=x0,
+                    simulate=simulate)
 
 
 def _mode_state(fd, kind, amplitude) -> np.ndarray:
@@ -337,7 +338,7 @@ def _simulated(simulate, x_init, t) -> np.ndarray:
     return out
 
 
-def _response(ctx: _Context, case: str, amplitude, simulate) -> DisturbanceResponse:
+def _response(ctx: _Context, case: str, amplitude) -> DisturbanceResponse:
     name, default, text = CASES[case]
     amp = default if amplitude is None else float(amplitude)
     if not (np.isfinite(amp) and amp != 0):
@@ -345,6 +346,7 @@ def _response(ctx: _Context, case: str, amplitude, simulate) -> DisturbanceRespo
     dx0 = _initial_state(case, ctx.floquet, amp)
     t = ctx.timepts
     x_init = ctx.x0 + dx0
+    simulate = ctx.simulate
     states = ctx.integrate(x_init) if simulate is None else _simulated(simulate, x_init, t)
     linear = {key: (Phi @ dx0).T for key, Phi in ctx.transition.items()}
     return DisturbanceResponse(
@@ -355,8 +357,8 @@ def _response(ctx: _Context, case: str, amplitude, simulate) -> DisturbanceRespo
 
 
 def disturbance_response(model, trim, case, *, horizon=None, timepts=None, amplitude=None,
-                         sys=None, averaged=None, cycle_mean=None,
-                         simulate=None) -> DisturbanceResponse:
+                         sys=None, averaged=None, cycle_mean=None, simulate=None,
+                         options: NumericOptions | None = None) -> DisturbanceResponse:
     r"""Simulate the hover after one disturbance of §12 and compare the three linear models.
 
     Parameters
@@ -387,10 +389,14 @@ def disturbance_response(model, trim, case, *, horizon=None, timepts=None, ampli
     simulate : callable, optional
         ``simulate(x_init, timepts) -> (4, nt)`` states (u/U, w/U, qT, θ) at ``timepts`` from
         x(0) = ``x_init`` (= x₀(0) + δx(0)), replacing the CVODES integration of the
-        full model (e.g. a simulation coupled with the flow solver, required for a numeric
-        aerodynamic model). The reference x₀(t) is then ``simulate(x₀(0), timepts)``, one
-        more call, so that the simulation's own drift off the orbit is not counted as an
-        error of the linear models.
+        full model. Default for a numeric model with flow memory: the simulation coupled with
+        its flow, started on the periodic flow of the orbit (:func:`coupled_simulation`); a
+        numeric model without flow memory needs one. The reference x₀(t) is then
+        ``simulate(x₀(0), timepts)``, one more call, so that the simulation's own drift off
+        the orbit is not counted as an error of the linear models.
+    options : NumericOptions, optional
+        A numeric model: the knobs of the default ``sys``, ``averaged`` and of the orbit run
+        that starts the coupled flow.
 
     Returns
     -------
@@ -427,13 +433,14 @@ def disturbance_response(model, trim, case, *, horizon=None, timepts=None, ampli
     """
     case = _case(case)
     ctx = _context(model, trim, horizon=horizon, timepts=timepts, sys=sys, averaged=averaged,
-                   cycle_mean=cycle_mean, simulate=simulate)
-    return _response(ctx, case, amplitude, simulate)
+                   cycle_mean=cycle_mean, simulate=simulate, options=options)
+    return _response(ctx, case, amplitude)
 
 
 def disturbance_responses(model, trim, cases=("a", "b", "c", "d"), *, horizon=None,
                           timepts=None, amplitude=None, sys=None, averaged=None,
-                          cycle_mean=None, simulate=None) -> dict:
+                          cycle_mean=None, simulate=None,
+                          options: NumericOptions | None = None) -> dict:
     """Several cases of :func:`disturbance_response`, sharing the linear models and integrator.
 
     Parameters
@@ -442,7 +449,7 @@ def disturbance_responses(model, trim, cases=("a", "b", "c", "d"), *, horizon=No
         As :func:`disturbance_response`.
     cases : sequence of str
         Cases (letters or names).
-    horizon, timepts, amplitude, sys, averaged, cycle_mean, simulate
+    horizon, timepts, amplitude, sys, averaged, cycle_mean, simulate, options
         As :func:`disturbance_response`, for every case.
 
     Returns
@@ -452,5 +459,5 @@ def disturbance_responses(model, trim, cases=("a", "b", "c", "d"), *, horizon=No
     """
     letters = [_case(c) for c in cases]
     ctx = _context(model, trim, horizon=horizon, timepts=timepts, sys=sys, averaged=averaged,
-                   cycle_mean=cycle_mean, simulate=simulate)
-    return {c: _response(ctx, c, amplitude, simulate) for c in dict.fromkeys(letters)}
+                   cycle_mean=cycle_mean, simulate=simulate, options=options)
+    return {c: _response(ctx, c, amplitude) for c in dict.fromkeys(letters)}

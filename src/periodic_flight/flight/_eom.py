@@ -1,4 +1,4 @@
-"""Longitudinal equations of motion of a body with two flapping rigid wings (model reference §3).
+"""Longitudinal equations of motion of a body with two flapping rigid wings (flight-model §3).
 
 Newton-Euler for the whole system (body + two wings with prescribed relative motion) in body axes
 at the centre of mass O of the wingless body; the derivation is in docs/flight-model.rst. With

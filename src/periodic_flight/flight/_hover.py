@@ -1,11 +1,13 @@
-"""The hover (periodic-orbit) problem of the model reference §8, as CasADi functions.
+"""The hover (periodic-orbit) problem of flight-model §8, as CasADi functions.
 
 Unknowns x(0) = (u, w, q, θ)(0) and the free kinematic parameters p (default α_d, α_u, φ̄);
 conditions x(1) = x(0) and zero cycle means of u, w, θ:
 
     ẋ = f(t, x, p),   x(1) = x(0),   ∫₀¹ g(t, x, p) dt = 0,   g = (u, w, θ).
 
-This module only states the problem; a generic shooting solver finds the orbit. It also states
+This module states the problem, and keeps it: each problem is built once per model (and free
+set, and options) and stored on the model (:func:`cached_hover_problem`, :func:`orbit_problem`);
+a generic shooting solver finds the orbit. It also states
 the cheap *held-body* problem (:func:`held_body_problem`) that gives the trim its first guess:
 the body held at x = 0, the cycle means of the loads it must be held with vanish,
 
@@ -19,17 +21,22 @@ quadrature over the wingbeat, no ODE.
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import casadi as ca
 import numpy as np
-from numpy.polynomial.legendre import leggauss
 
+from .._memo import memo
+from .._quadrature import wingbeat_rule
+from ..shooting import PeriodicOrbitProblem
 from ._eom import KINEMATIC_PARAMETERS, STATES, FlightModel
 
-__all__ = ["HeldBodyProblem", "HoverProblem", "held_body_problem", "hover_problem"]
+__all__ = ["HeldBodyProblem", "HoverProblem", "cached_held_body_problem", "cached_hover_problem",
+           "default_bounds", "held_body_problem", "hover_problem", "mean_conditions",
+           "orbit_problem", "rhs_by_name"]
 
 #: Default free parameters of the standard trim.
 STANDARD_FREE = ("alpha_d", "alpha_u", "phi_bar")
@@ -171,22 +178,6 @@ def _bind(free, values, f_all, loads_all, sym):
 _GAUSS_NODES = 8
 
 
-def _wingbeat_quadrature(rotation_duration: float, n: int = _GAUSS_NODES):
-    """Composite Gauss-Legendre nodes and weights on [0, 1] with a piece per kinematic phase.
-
-    The breakpoints are the starts and ends of the flips (t = ±Δt_r/2, ½ ± Δt_r/2) and the
-    stroke reversals (t = 0, ½), where the loads are not smooth; on each piece the rule of
-    ``n`` nodes is exact for polynomials of degree 2n - 1.
-    """
-    h = 0.5 * rotation_duration
-    edges = np.array([0.0, h, 0.5 - h, 0.5, 0.5 + h, 1.0 - h, 1.0])
-    xi, wi = leggauss(n)
-    mid, half = 0.5 * (edges[1:] + edges[:-1]), 0.5 * np.diff(edges)
-    nodes = (mid[:, None] + half[:, None] * xi[None, :]).ravel()
-    weights = (half[:, None] * wi[None, :]).ravel()
-    return nodes, weights
-
-
 @dataclass(frozen=True, eq=False)
 class HeldBodyProblem:
     r"""The hover with the body held at x = 0: three cycle-mean load balances, no ODE.
@@ -280,15 +271,15 @@ class HeldBodyProblem:
         return out
 
     def _jacobian(self, unknowns):
-        cache = self.__dict__.setdefault("_jacobians", {})
-        if unknowns not in cache:
+        def build():
             k, lam = ca.MX.sym("k", len(KINEMATIC_PARAMETERS)), ca.MX.sym("load")
             names = KINEMATIC_PARAMETERS + ("load",)
             r = self.residual(k, lam)
             jac = ca.jacobian(r, ca.vertcat(k, lam))
-            cache[unknowns] = ca.Function("held_jac", [k, lam], [r, ca.horzcat(
+            return ca.Function("held_jac", [k, lam], [r, ca.horzcat(
                 *[jac[:, names.index(u)] for u in unknowns])])
-        return cache[unknowns]
+
+        return memo(self, ("jacobian", unknowns), build)
 
 
 def held_body_problem(model: FlightModel) -> HeldBodyProblem:
@@ -347,7 +338,7 @@ def held_body_problem(model: FlightModel) -> HeldBodyProblem:
     held = ca.vertcat((loads[0]) / sc.force, (loads[1] + lam * ins.total_mass * g) / sc.force,
                       (loads[2] - lam * g * s_x) / sc.moment) / sc.weight_nd
     xdot = model.equations(t, ca.SX.zeros(4), params)["xdot"]
-    nodes, weights = _wingbeat_quadrature(ins.kinematics.rotation_duration)
+    nodes, weights = wingbeat_rule(ins.kinematics.rotation_duration, _GAUSS_NODES)
     n, w = nodes.size, ca.DM(weights)
     km, lm = ca.MX.sym("k", len(KINEMATIC_PARAMETERS)), ca.MX.sym("load")
     r_nodes = ca.Function("held_point", [t, k, lam], [held]).map(n)(
@@ -361,3 +352,63 @@ def held_body_problem(model: FlightModel) -> HeldBodyProblem:
                      ["x0"])
     return HeldBodyProblem(model=model, residual=residual, x0=x0, nodes=nodes,
                            weights=weights)
+
+
+# ---- the problems, built once per model ---------------------------------------------------
+def cached_hover_problem(model: FlightModel, free=STANDARD_FREE) -> HoverProblem:
+    """:func:`hover_problem` with the default fixed values, built once per model and free set.
+
+    Use :meth:`HoverProblem.with_fixed` or its ``f_all`` for other fixed values.
+    """
+    free = tuple(free)
+    return memo(model, ("hover", free), lambda: hover_problem(model, free=free))
+
+
+def cached_held_body_problem(model: FlightModel) -> HeldBodyProblem:
+    """:func:`held_body_problem`, built once per model."""
+    return memo(model, ("held",), lambda: held_body_problem(model))
+
+
+def rhs_by_name(hp: HoverProblem):
+    """``f(t, x, p)`` of a hover problem with every kinematic parameter passed by name."""
+    return lambda t, x, p: hp.f_all(t, x, ca.vertcat(*[p[n] for n in KINEMATIC_PARAMETERS]))
+
+
+def mean_conditions(t, x, p):
+    """The integrands (u, w, θ) of the hover's mean conditions (§8)."""
+    return ca.vertcat(x[0], x[1], x[3])
+
+
+def orbit_problem(model: FlightModel, free=STANDARD_FREE, *, method="single",
+                  integrator="cvodes", tol=1e-10, bounds=None) -> PeriodicOrbitProblem:
+    """The shooting problem of the hover, built once per model and options.
+
+    Free parameters ``free``; the other kinematic parameters are *fixed* parameters of the
+    problem (pass their values to ``solve(fixed=...)``). Built from the default guess (α =
+    35°, x0 = 0), so that the integrator it chooses does not depend on the caller's guess.
+    """
+    hp = cached_hover_problem(model, free)
+    box = None if bounds is None else {k: (float(lo), float(hi))
+                                       for k, (lo, hi) in sorted(bounds.items())}
+    key = ("orbit", hp.free, method, integrator, float(tol),
+           None if box is None else tuple(box.items()))
+
+    def build():
+        return PeriodicOrbitProblem(
+            rhs_by_name(hp), hp.x0, 1.0, params=dict(zip(hp.free, hp.p0.tolist())),
+            fixed=dict(hp.fixed), mean_conditions=[mean_conditions], method=method,
+            integrator=integrator, tol=tol, bounds=box, names=list(hp.states))
+
+    return memo(model, key, build)
+
+
+def default_bounds(free) -> dict:
+    """The physical box of the trim: 1° < α < 80°, |φ̄| < 60°, 10° < Φ < 180° (rad).
+
+    It excludes the mirrored and beyond-the-peak roots.
+    """
+    limits = {"alpha_d": (math.radians(1.0), math.radians(80.0)),
+              "alpha_u": (math.radians(1.0), math.radians(80.0)),
+              "phi_bar": (-math.radians(60.0), math.radians(60.0)),
+              "stroke_amplitude": (math.radians(10.0), math.pi)}
+    return {name: limits[name] for name in free}

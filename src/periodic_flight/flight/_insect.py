@@ -1,7 +1,7 @@
-"""Insects as data: the TOML files of the model reference's tables 1-3, validated.
+"""Insects as data: the TOML files of the tables of flight-model §7, validated.
 
 Every quantity in a file is a table ``{ value, unit, source }``. Values are converted to SI on
-loading; the documented **[choice]** entries of the model reference (wing centre of mass,
+loading; the documented **[choice]** entries of flight-model §7 (wing centre of mass,
 pitch-axis position, planform, inertia axes and sign convention, hinge lateral offset) are named
 fields like the measured data, never constants in code.
 """
@@ -142,7 +142,7 @@ class Insect:
         """Right-wing hinge in body axes from the wingless-body centre of mass (m).
 
         The hinge→centre-of-mass vector points ``delta = chi_0 + 90° - chi`` below the forward
-        horizontal in hover (model reference §6); the body axes have x forward, z down.
+        horizontal in hover (flight-model §6); the body axes have x forward, z down.
         """
         b, k = self.body, self.kinematics
         delta = b.free_body_angle + 0.5 * math.pi - k.body_angle

@@ -1,4 +1,4 @@
-"""Prescribed wing kinematics of the model reference §4, as CasADi expressions.
+"""Prescribed wing kinematics of flight-model §4, as CasADi expressions.
 
 Time t is in wingbeat periods (t = 0 at the rearmost position, 0 < t < ½ the downstroke).
 

@@ -22,7 +22,13 @@ from types import MappingProxyType
 
 import numpy as np
 
-__all__ = ["Mode", "StabilityAnalysis", "StabilityPlot", "identify_modes", "stability_analysis"]
+from .._frozen import frozen_array
+from ..ltp import floquet
+from ._averaged import averaged_model
+from ._linearize import linearize
+from ._options import NumericOptions
+
+__all__ = ["Mode", "StabilityAnalysis", "identify_modes", "stability_analysis"]
 
 #: The mode structure of §11: an unstable oscillatory pair, a fast and a slow subsidence.
 REFERENCE_STRUCTURE = ("oscillatory", "fast subsidence", "slow subsidence")
@@ -111,21 +117,6 @@ def identify_modes(values, wingbeat_period: float, *, tol: float = 1e-9) -> tupl
     return tuple(sorted(out, key=lambda m: (order.get(m.kind, 9), -m.value.real)))
 
 
-@dataclass(frozen=True)
-class StabilityPlot:
-    """Handles: ``figure``, ``axes`` (multipliers, exponents) and ``lines`` by model."""
-
-    figure: object
-    axes: np.ndarray
-    lines: dict
-
-
-def _frozen(a, dtype=complex):
-    a = np.array(a, dtype=dtype)
-    a.setflags(write=False)
-    return a
-
-
 @dataclass(frozen=True, repr=False, eq=False)
 class StabilityAnalysis:
     """Floquet exponents of the LTP hover model beside both LTI approximations.
@@ -167,8 +158,8 @@ class StabilityAnalysis:
     def __post_init__(self):
         for name in ("exponents", "multipliers", "averaged_eigenvalues",
                      "cycle_mean_eigenvalues"):
-            object.__setattr__(self, name, _frozen(getattr(self, name)))
-        object.__setattr__(self, "imbalance", _frozen(self.imbalance, float))
+            object.__setattr__(self, name, frozen_array(getattr(self, name), complex))
+        object.__setattr__(self, "imbalance", frozen_array(self.imbalance))
         T = self.wingbeat_period
         object.__setattr__(self, "modes", MappingProxyType({
             "floquet": identify_modes(self.exponents, T),
@@ -208,22 +199,26 @@ class StabilityAnalysis:
         lines.append(f"  averaged (§11) fixed point: mean (X, Z, M) imbalance / weight = ({rel})")
         return "\n".join(lines)
 
-    def plot(self, *, fig=None) -> StabilityPlot:
+    def plot(self, *, fig=None):
         """Multipliers on the unit circle and roots in the complex plane, the three models.
 
         The LTI eigenvalues λ appear as the per-wingbeat multipliers e^λ on the left.
 
         Returns
         -------
-        StabilityPlot
+        control.ControlPlot
+            ``axes`` (1, 2): multipliers, roots; ``lines[0, k]`` the Floquet, averaged (§11)
+            and cycle-mean markers of each (labelled).
         """
+        import control
         import matplotlib.pyplot as plt
 
         fig = fig or plt.figure(figsize=(10, 4.4))
         ax_nu, ax_rho = fig.subplots(1, 2)
         th = np.linspace(0.0, 2 * np.pi, 361)
         ax_nu.plot(np.cos(th), np.sin(th), color="0.6", lw=0.8)
-        lines = {}
+        lines = np.empty((1, 2), dtype=object)
+        lines[0, 0], lines[0, 1] = [], []
         styles = {"floquet": ("x", 10), "averaged": ("o", 7), "cycle_mean": ("+", 10)}
         roots = {"floquet": self.exponents, "averaged": self.averaged_eigenvalues,
                  "cycle_mean": self.cycle_mean_eigenvalues}
@@ -233,8 +228,8 @@ class StabilityAnalysis:
             kw = {"ms": size, "mew": 1.6, "ls": "none", "label": _LABELS[key]}
             if marker == "o":
                 kw["mfc"] = "none"
-            lines[(key, "multipliers")] = ax_nu.plot(nu.real, nu.imag, marker, **kw)[0]
-            lines[(key, "roots")] = ax_rho.plot(values.real, values.imag, marker, **kw)[0]
+            lines[0, 0].append(ax_nu.plot(nu.real, nu.imag, marker, **kw)[0])
+            lines[0, 1].append(ax_rho.plot(values.real, values.imag, marker, **kw)[0])
         ax_nu.set_aspect("equal")
         ax_nu.set_xlabel("Re ν")
         ax_nu.set_ylabel("Im ν")
@@ -245,12 +240,13 @@ class StabilityAnalysis:
         ax_rho.set_xlabel("Re λ (per wingbeat)")
         ax_rho.set_ylabel("Im λ (per wingbeat)")
         ax_rho.set_title(f"{self.insect}: exponents and eigenvalues")
-        ax_rho.legend(fontsize="small")
+        legend = ax_rho.legend(fontsize="small")
         fig.tight_layout()
-        return StabilityPlot(figure=fig, axes=np.array([ax_nu, ax_rho]), lines=lines)
+        return control.ControlPlot(lines, np.array([[ax_nu, ax_rho]]), fig, legend)
 
 
-def stability_analysis(model, trim, *, sys=None, averaged=None) -> StabilityAnalysis:
+def stability_analysis(model, trim, *, sys=None, averaged=None,
+                       options: NumericOptions | None = None) -> StabilityAnalysis:
     r"""Floquet analysis of the hover and both LTI approximations.
 
     Parameters
@@ -260,9 +256,11 @@ def stability_analysis(model, trim, *, sys=None, averaged=None) -> StabilityAnal
     trim : TrimResult
         The hover.
     sys : LTPSystem, optional
-        The LTP model; default ``linearize(model, trim)`` (AD).
+        The LTP model; default ``linearize(model, trim, options=options)``.
     averaged : control.StateSpace, optional
-        The averaged model of §11; default ``averaged_model(model, trim)``.
+        The averaged model of §11; default ``averaged_model(model, trim, options=options)``.
+    options : NumericOptions, optional
+        For the defaults of a numeric model.
 
     Returns
     -------
@@ -284,18 +282,14 @@ def stability_analysis(model, trim, *, sys=None, averaged=None) -> StabilityAnal
     >>> result.has_reference_structure()                         # doctest: +SKIP
     True
     """
-    from ..ltp import floquet
-    from ._averaged import averaged_model
-    from ._linearize import linearize
-
-    sys = linearize(model, trim) if sys is None else sys
-    averaged = averaged_model(model, trim) if averaged is None else averaged
+    sys = linearize(model, trim, options=options) if sys is None else sys
+    averaged = averaged_model(model, trim, options=options) if averaged is None else averaged
     fd = floquet(sys)
     derivatives = getattr(averaged, "derivatives", None)
     imbalance = (derivatives.relative_imbalance if derivatives is not None
                  else np.full(3, np.nan))
     return StabilityAnalysis(
-        insect=model.insect.name, aero=type(model.aero).__name__,
+        insect=model.insect.name, aero=model.aero.name,
         wingbeat_period=model.scales.time, exponents=fd.exponents, multipliers=fd.multipliers,
         averaged_eigenvalues=np.linalg.eigvals(np.asarray(averaged.A)),
         cycle_mean_eigenvalues=np.linalg.eigvals(sys.A.mean(breakpoints=sys.breakpoints)),

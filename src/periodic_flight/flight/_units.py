@@ -1,4 +1,4 @@
-"""Non-dimensionalisation of the model reference §5 (the paper's choice of units).
+"""Non-dimensionalisation of flight-model §5 (the paper's choice of units).
 
 Reference length c (mean chord), velocity U = 2 Φ n r₂, time T = 1/n; forces by ½ρU²(2S),
 moments by ½ρU²(2S)c, masses by ½ρU(2S)T, moments of inertia by ½ρU²(2S)cT², g by U/T.
@@ -73,7 +73,7 @@ def _scale(x, factors):
 
 
 def reference_scales(insect: Insect) -> ReferenceScales:
-    """Reference scales of the model reference §5 for an insect.
+    """Reference scales of flight-model §5 for an insect.
 
     Parameters
     ----------

@@ -1,7 +1,12 @@
 """Linear time-periodic (LTP) systems: representation, monodromy, Floquet analysis, responses.
 
 This subpackage knows nothing about insects; it is the generic core of ``periodic_flight``.
+``import periodic_flight.ltp`` gives this module; calling it, ``periodic_flight.ltp(A, B, ...)``,
+is the factory :func:`ltp` (the module is callable, so ``pf.ltp`` is both).
 """
+
+import sys as _sys
+import types as _types
 
 from ._average import average as average
 from ._bode_compare import bode_compare as bode_compare
@@ -43,3 +48,13 @@ __all__ = [
     "harmonic_transfer", "HarmonicTransferFunction", "HarmonicTruncationWarning",
     "bode_compare", "lift", "periodic_lqr", "PeriodicLQR", "h2_norm",
 ]
+
+
+class _CallableModule(_types.ModuleType):
+    """The ltp module, callable as its factory: ``periodic_flight.ltp(...)`` is :func:`ltp`."""
+
+    def __call__(self, *args, **kwargs):
+        return ltp(*args, **kwargs)
+
+
+_sys.modules[__name__].__class__ = _CallableModule

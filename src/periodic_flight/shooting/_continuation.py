@@ -71,7 +71,7 @@ class OrbitBranch:
 
         Returns
         -------
-        OrbitPlot
+        control.ControlPlot
         """
         from ._plot import branch_plot
 

@@ -200,8 +200,8 @@ class PeriodicOrbit:
 
         Returns
         -------
-        OrbitPlot
-            Handles ``figure``, ``axes`` (states, multipliers) and ``lines``.
+        control.ControlPlot
+            ``axes`` (1, 2): states, multipliers; ``lines[0, 0]`` one per state.
         """
         from ._plot import orbit_plot
 

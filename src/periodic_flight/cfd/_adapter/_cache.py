@@ -29,8 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._motion import FrameState
-from ._stepping import FlowState
+from .._solver._motion import FrameState
+from .._solver._stepping import FlowState
 
 __all__ = ["SOLVER_VERSION", "CacheWarning", "RunCache", "default_cache_dir", "run_key"]
 

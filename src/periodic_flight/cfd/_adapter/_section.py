@@ -16,24 +16,44 @@ to the two wings,
 
 the left wing being the mirror image (see :func:`strip_geometry` for the factors). Every run is
 cached on disk (``_cache``) and independent runs go to a :class:`concurrent.futures.Executor`.
+What one wing's runs share (strip geometry, speed unit, Reynolds number, grid:
+:class:`WingSetup`) is computed once per call.
+
+As an :class:`~periodic_flight.aero.AeroModel` it is numeric (``symbolic = False``) with flow
+memory (``memory = True``): ``loads_numeric`` gives the loads of the converged periodic cycle,
+``tabulate`` and ``loads_many`` run the flow for several body motions in parallel worker
+processes, ``periodic_flow`` and ``coupled_flow`` (a :class:`CoupledSection`) start and step
+the flow together with the body for the simulations of flight-model §12.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
-from collections.abc import Mapping
+import warnings
 from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from ..aero import AeroModel, Tabulated, WingMotion
+from ..._frozen import freeze_fields
+from ..._quadrature import periodic_mean
+from ...aero import AeroModel, Tabulated, WingMotion, check_delta
+from .._solver._errors import CFDError
+from .._solver._grid import EllipticGrid, ellipse_grid
+from .._solver._simulate import SolverOptions, check_resolution
 from ._cache import RunCache
-from ._errors import CFDError
-from ._grid import EllipticGrid, ellipse_grid
-from ._periodic_run import _COMPARE, PhaseAverage, SectionRun, mean_statistics, run_periodic
+from ._coupled import CoupledSection
+from ._periodic_run import (
+    _COMPARE,
+    PeriodicRun,
+    PhaseAverage,
+    SectionRun,
+    mean_statistics,
+    run_periodic,
+)
 from ._section_motion import (
     StripGeometry,
     reference_speed,
@@ -41,22 +61,52 @@ from ._section_motion import (
     strip_geometry,
     wing_frames,
 )
-from ._simulate import SolverOptions, check_resolution
 
-__all__ = ["MeanDerivatives", "SectionCFD", "SectionLoads"]
+__all__ = ["MeanDerivatives", "SectionCFD", "SectionLoads", "WingSetup"]
 
 _DEFAULT = "default"
 _VARIABLES = ("u", "w", "q")
 
 
-def _execute(run: SectionRun, settings: dict, phase: np.ndarray) -> dict:
-    """Executor task: one run, its last (or phase-averaged) cycle sampled at ``phase``."""
+@dataclass(frozen=True, eq=False)
+class _Sampled:
+    """An executor task's answer: the run's cycle at the asked phases, and the run."""
+
+    force: np.ndarray
+    moment: np.ndarray
+    run: PeriodicRun
+
+
+def _execute(run: SectionRun, settings: dict, phase: np.ndarray) -> _Sampled:
+    """Executor task: one run, its last (or phase-averaged) cycle sampled at ``phase``.
+
+    The flow state stays behind (it is in the cache): only the samples travel back.
+    """
     out = run_periodic(run, **settings)
-    force, moment = out["cycle"].at(phase)
-    return {"force": force, "moment": moment, "cycles": out["cycles"],
-            "changes": np.array(out["changes"]), "averaged": out["averaged"],
-            "stderr": out["stderr"], "cycle_force": out["cycle_force"],
-            "cycle_moment": out["cycle_moment"]}
+    force, moment = out.cycle.at(phase)
+    return _Sampled(force, moment, dataclasses.replace(out, state=None))
+
+
+@dataclass(frozen=True, eq=False)
+class WingSetup:
+    """What every run of one wing shares, computed once per call of the adapter.
+
+    Attributes
+    ----------
+    geometry : StripGeometry
+        Section radius and chord, strip-similarity factors.
+    speed : float
+        U_s (m/s), the speed unit of the solver (:func:`reference_speed`).
+    reynolds : float
+        U_s c_s / ν.
+    grid : EllipticGrid
+        The grid of the runs (chord 1).
+    """
+
+    geometry: StripGeometry
+    speed: float
+    reynolds: float
+    grid: EllipticGrid
 
 
 # -- results ------------------------------------------------------------------------------------
@@ -101,7 +151,7 @@ class SectionLoads:
     cycle_means: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
     def __post_init__(self):
-        _freeze(self, ("phase", "loads", "changes", "stderr", "cycle_means"))
+        freeze_fields(self, ("phase", "loads", "changes", "stderr", "cycle_means"))
 
     def __repr__(self) -> str:
         x, z, m = self.mean
@@ -127,22 +177,28 @@ class SectionLoads:
     @property
     def mean(self) -> np.ndarray:
         """Cycle-mean loads (3,), trapezoidal in phase (periodic)."""
-        order = np.argsort(self.phase)
-        ph = np.concatenate([self.phase[order], [self.phase[order[0]] + 1.0]])
-        vals = np.vstack([self.loads[order], self.loads[order[:1]]])
-        return np.sum(0.5 * (vals[1:] + vals[:-1]) * np.diff(ph)[:, None], axis=0)
+        return periodic_mean(self.phase, self.loads)
 
-    def plot(self, axes=None):
-        """Plot X_A, Z_A and M_A against phase; return the two axes (forces, moment)."""
+    def plot(self, *, fig=None):
+        """X_A, Z_A and M_A against phase (the mean ± its standard error when averaged).
+
+        Returns
+        -------
+        control.ControlPlot
+            ``axes`` (2, 1): forces, moment.
+        """
+        import control
         import matplotlib.pyplot as plt
 
-        if axes is None:
-            _, axes = plt.subplots(2, 1, sharex=True)
-        axes[0].plot(self.phase, self.loads[:, 0], label="$X_A$")
-        axes[0].plot(self.phase, self.loads[:, 1], label="$Z_A$")
+        fig = fig or plt.figure()
+        grid = fig.subplots(2, 1, sharex=True).reshape(2, 1)
+        axes = grid[:, 0]
+        lines = np.empty((2, 1), dtype=object)
+        lines[0, 0] = [*axes[0].plot(self.phase, self.loads[:, 0], label="$X_A$"),
+                       *axes[0].plot(self.phase, self.loads[:, 1], label="$Z_A$")]
         axes[0].set_ylabel("N")
-        axes[0].legend()
-        axes[1].plot(self.phase, self.loads[:, 2], label="$M_A$")
+        legend = axes[0].legend()
+        lines[1, 0] = axes[1].plot(self.phase, self.loads[:, 2], label="$M_A$")
         axes[1].set_ylabel("N m")
         axes[1].set_xlabel("t / T")
         if self.averaged:
@@ -156,12 +212,16 @@ class SectionLoads:
             how = f"change {self.change:.2g}"
         axes[0].set_title(f"2D section CFD, Re {self.reynolds:.0f}, {self.cycles} cycles, "
                           f"{how}")
-        return axes
+        return control.ControlPlot(lines, grid, fig, legend)
 
 
 @dataclass(frozen=True)
 class MeanDerivatives:
-    """Cycle-mean loads and their derivatives at the fixed point u = w = q = 0 (§11), SI.
+    """Deprecated (the result of :meth:`SectionCFD.mean_derivatives`), SI.
+
+    Cycle-mean loads and their derivatives at the fixed point u = w = q = 0 (flight-model §11);
+    ``periodic_flight.flight.averaged_derivatives`` of a model with this aerodynamics computes
+    them (one implementation for every model).
 
     Attributes
     ----------
@@ -181,15 +241,8 @@ class MeanDerivatives:
     cycles: np.ndarray
 
     def __post_init__(self):
-        _freeze(self, ("mean_loads", "derivatives", "delta", "cycles"))
-
-
-def _freeze(obj, names) -> None:
-    """Read-only copies of a frozen dataclass's array fields."""
-    for name in names:
-        a = np.array(getattr(obj, name))
-        a.setflags(write=False)
-        object.__setattr__(obj, name, a)
+        freeze_fields(self, ("mean_loads", "derivatives", "delta"))
+        freeze_fields(self, ("cycles",), int)
 
 
 # -- the adapter --------------------------------------------------------------------------------
@@ -244,7 +297,13 @@ class SectionCFD(AeroModel):
     progress: bool = False
     average: PhaseAverage | None = None
 
+    name = "cfd"
+    description = ("the 2D Navier–Stokes flow of the wing section at r₂, scaled to the wing "
+                   "by strip similarity (aerodynamics §2): no 3D leading-edge-vortex "
+                   "stabilisation, no tip vortices, no spanwise flow; every CFD number here "
+                   "carries that assumption, and the paper's flow solver is 3D")
     symbolic = False
+    memory = True
 
     def __post_init__(self):
         if not 0.0 < self.thickness < 1.0:
@@ -262,14 +321,6 @@ class SectionCFD(AeroModel):
             raise ValueError(f"grid chord is {self.grid.chord:.6g}; build it with chord=1 "
                              "(lengths are in section chords)")
 
-    def loads(self, wing: WingMotion, t, x, xdot=None):
-        """Not available: the CFD model has no symbolic path.
-
-        Use :meth:`loads_numeric`, or :meth:`tabulate` for a symbolic first-order model.
-        """
-        raise TypeError("SectionCFD is numeric (symbolic = False): use loads_numeric(), or "
-                        "tabulate() to get an aero.Tabulated model for trim and A(t)")
-
     # -- set-up -------------------------------------------------------------------------------
     @property
     def cache_dir(self):
@@ -278,11 +329,12 @@ class SectionCFD(AeroModel):
             return None
         return str(RunCache(None if self.cache == _DEFAULT else self.cache).directory)
 
-    def _setup(self, wing: WingMotion):
+    def _setup(self, wing: WingMotion) -> WingSetup:
+        """The :class:`WingSetup` of ``wing`` (the grid search of the default grid included)."""
         geom = strip_geometry(wing, self.chord)
         speed = reference_speed(wing, geom)
         reynolds = speed * geom.chord / wing.kinematic_viscosity
-        return geom, speed, reynolds
+        return WingSetup(geom, speed, reynolds, self._grid(wing, geom, speed, reynolds))
 
     def _grid(self, wing, geom, speed, reynolds) -> EllipticGrid:
         if self.grid is not None:
@@ -299,12 +351,15 @@ class SectionCFD(AeroModel):
             except CFDError:
                 n_mu += 16
 
-    def section_run(self, wing: WingMotion, body: np.ndarray) -> SectionRun:
-        """The :class:`SectionRun` of body motion ``body`` ((samples, 3) at phases k/samples)."""
-        geom, speed, reynolds = self._setup(wing)
-        kin = section_kinematics(wing, body, geom, speed)
-        return SectionRun(kinematics=kin, grid=self._grid(wing, geom, speed, reynolds),
-                          nu=1.0 / reynolds,
+    def section_run(self, wing: WingMotion, body: np.ndarray,
+                    setup: WingSetup | None = None) -> SectionRun:
+        """The :class:`SectionRun` of body motion ``body`` ((samples, 3) at phases k/samples).
+
+        ``setup``: the wing's :class:`WingSetup`, if already computed.
+        """
+        setup = setup or self._setup(wing)
+        kin = section_kinematics(wing, body, setup.geometry, setup.speed)
+        return SectionRun(kinematics=kin, grid=setup.grid, nu=1.0 / setup.reynolds,
                           options=self.options or SolverOptions())
 
     def _settings(self, label: str) -> dict:
@@ -363,30 +418,31 @@ class SectionCFD(AeroModel):
             converged (with the standard errors), or a solver failure.
         """
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        geom, speed, reynolds = self._setup(wing)
-        run = self.section_run(wing, self._body_samples(wing.period, t, x))
+        setup = self._setup(wing)
+        run = self.section_run(wing, self._body_samples(wing.period, t, x), setup)
         phase = np.mod(t / wing.period, 1.0)
-        out = _execute(run, self._settings("section"), phase)
-        return self._result(wing, geom, speed, reynolds, phase, out)
+        return self._result(wing, setup, phase, _execute(run, self._settings("section"), phase))
 
-    def _result(self, wing, geom, speed, reynolds, phase, out) -> SectionLoads:
-        changes = out["changes"]
+    def _result(self, wing, setup: WingSetup, phase, out: _Sampled) -> SectionLoads:
+        run = out.run
+        changes = run.changes
+        geom, speed = setup.geometry, setup.speed
         return SectionLoads(phase=phase,
-                            loads=self._body_loads(wing, geom, speed, phase, out["force"],
-                                                   out["moment"]),
-                            cycles=int(out["cycles"]),
+                            loads=self._body_loads(wing, geom, speed, phase, out.force,
+                                                   out.moment),
+                            cycles=int(run.cycles),
                             change=float(changes[-1]) if changes.size else math.nan,
-                            changes=changes, reynolds=reynolds, geometry=geom,
-                            averaged=int(out["averaged"]), stderr=out["stderr"],
-                            cycle_means=self._cycle_means(wing, geom, speed, out))
+                            changes=changes, reynolds=setup.reynolds, geometry=geom,
+                            averaged=int(run.averaged), stderr=run.stderr,
+                            cycle_means=self._cycle_means(wing, geom, speed, run))
 
-    def _cycle_means(self, wing, geom, speed, out) -> np.ndarray:
+    def _cycle_means(self, wing, geom, speed, run: PeriodicRun) -> np.ndarray:
         """X_A, Z_A, M_A (N, 3) averaged over each averaged cycle's 256 compare phases.
 
         The map from (F'_x, F'_y, M') to the body loads is linear at each phase, so it is
         evaluated once for unit section loads.
         """
-        force, moment = out["cycle_force"], out["cycle_moment"]
+        force, moment = run.cycle_force, run.cycle_moment
         n = _COMPARE.size
         if force.shape[0] == 0:
             return np.zeros((0, 3))
@@ -395,11 +451,151 @@ class SectionCFD(AeroModel):
         bx, by, bm = unit[:n], unit[n:2 * n], unit[2 * n:]
         return (force.real @ bx + force.imag @ by + moment @ bm) / n
 
+    def loads_numeric(self, wing: WingMotion, t, x, xdot=None) -> np.ndarray:
+        """Loads (n, 3) X_A, Z_A, M_A (SI) of the converged cycle at times ``t``.
+
+        See :meth:`section_loads`; ``xdot`` is not used.
+        """
+        return self.section_loads(wing, t, x).loads
+
+    def loads_many(self, calls, *, executor: Executor | None = None) -> list[np.ndarray]:
+        """:meth:`loads_numeric` of several independent cases, run in parallel.
+
+        Parameters
+        ----------
+        calls : sequence of tuples
+            ``(wing, t, x)`` or ``(wing, t, x, xdot)``, as :meth:`loads_numeric` takes them
+            (each its own kinematics and body motion).
+        executor : concurrent.futures.Executor or None
+            As in :meth:`tabulate` (default: a process pool over the cores).
+
+        Returns
+        -------
+        list of (n, 3) ndarray
+            X_A, Z_A, M_A (SI) of each call, in order.
+
+        Notes
+        -----
+        The tasks carry the sampled section runs (arrays), not the wings, so the wing motions
+        need not be picklable; the flight pipeline uses this method for its held-body and
+        kinematic-parameter runs. The set-up of each distinct wing is computed once.
+        """
+        setups: dict = {}
+        specs, phases, wings = [], [], []
+        for k, call in enumerate(calls):
+            wing, t, x = call[:3]
+            setup = setups.get(id(wing))
+            if setup is None:
+                setup = setups[id(wing)] = self._setup(wing)
+            t = np.atleast_1d(np.asarray(t, dtype=float))
+            specs.append((self.section_run(wing, self._body_samples(wing.period, t, x), setup),
+                          self._settings(f"run {k + 1}")))
+            phases.append(np.mod(t / wing.period, 1.0))
+            wings.append((wing, setup))
+        results = self._submit(specs, phases, executor)
+        return [self._body_loads(wing, setup.geometry, setup.speed, ph, r.force, r.moment)
+                for (wing, setup), ph, r in zip(wings, phases, results)]
+
+    # -- derivative runs (flight-model §9, §11) -------------------------------------------------
+    def tabulate(self, wing: WingMotion, phase, orbit, delta, *, xdot=None,
+                 executor: Executor | None = None) -> Tabulated:
+        r"""Orbit loads and ±Δ central-difference derivatives as an :class:`aero.Tabulated`.
+
+        Parameters
+        ----------
+        wing : WingMotion
+        phase : (n,) array_like
+            Phases t/T in [0, 1), increasing, at which the loads are tabulated.
+        orbit : (n, 3) or (n, 4) array_like
+            Body motion u, w (m/s), q (rad/s) (θ ignored) of the periodic orbit at ``phase``.
+        delta : float, (3,) sequence or mapping
+            Δu, Δw (m/s), Δq (rad/s); one float applies to all three (mind the units); a
+            mapping ``{"u": ..., "w": ..., "q": ...}``.
+        xdot : optional
+            Not used (the section flow sees the body accelerations through its own frame).
+        executor : concurrent.futures.Executor or None
+            Where the seven independent runs go (any object with ``.submit``, e.g.
+            ``dask.distributed.Client(...).get_executor()``); default a
+            :class:`~concurrent.futures.ProcessPoolExecutor` over ``os.cpu_count()`` workers.
+
+        Returns
+        -------
+        aero.Tabulated
+
+        Notes
+        -----
+        Runs: the orbit x₀(t), and x₀(t) ± Δ_j e_j for j in (u, w, q), each until periodic
+        (or phase-averaged, ``average``; then mind the noise of the differences);
+        ``∂L_i/∂x_j(t) = (L_i⁺(t) − L_i⁻(t)) / (2Δ_j)`` (flight-model §9). The ±Δ shifts are
+        applied to the sampled orbit, so the seven runs share its samples exactly. Tasks carry
+        sampled kinematics arrays, never CasADi objects.
+        """
+        return self._tabulate(wing, phase, orbit, delta, executor)[0]
+
+    def _tabulate(self, wing, phase, orbit, delta, executor):
+        phase = np.asarray(phase, dtype=float)
+        orbit = np.asarray(orbit, dtype=float).reshape(phase.size, -1)[:, :3]
+        if np.any(np.diff(phase) <= 0) or phase[0] < 0 or phase[-1] >= 1:
+            raise ValueError("phase must increase strictly within [0, 1)")
+        d = check_delta(delta)
+        setup = self._setup(wing)
+        base = self._body_samples(wing.period, phase * wing.period, orbit)
+        bodies = [base]
+        for j in range(len(_VARIABLES)):
+            for sign in (1.0, -1.0):
+                bodies.append(base + sign * d[j] * np.eye(3)[j])
+        labels = ["orbit"] + [f"{v}{tag}" for v in _VARIABLES for tag in "+-"]
+        specs = [(self.section_run(wing, body, setup), self._settings(label))
+                 for label, body in zip(labels, bodies)]
+        results = self._submit(specs, [phase] * len(specs), executor)
+        geom, speed = setup.geometry, setup.speed
+        loads = [self._body_loads(wing, geom, speed, phase, r.force, r.moment) for r in results]
+        deriv = np.zeros((phase.size, 3, 3))
+        for j in range(3):
+            deriv[:, :, j] = (loads[1 + 2 * j] - loads[2 + 2 * j]) / (2.0 * d[j])
+        tab = Tabulated(phase=phase, orbit_loads=loads[0], orbit=orbit, derivatives=deriv,
+                        period=wing.period)
+        return tab, [r.run.cycles for r in results]
+
+    def mean_derivatives(self, wing: WingMotion, delta, *, executor: Executor | None = None,
+                         n_phase: int = 256) -> MeanDerivatives:
+        r"""Deprecated: ``periodic_flight.flight.averaged_derivatives`` computes them (§11).
+
+        Cycle-mean loads and their ±Δ derivatives with the body held at u = w = q = 0, over
+        ``n_phase`` uniform phases: :meth:`tabulate` of the body at rest and the periodic
+        mean of its tables.
+
+        Returns
+        -------
+        MeanDerivatives
+        """
+        warnings.warn("SectionCFD.mean_derivatives is deprecated and will be removed in the "
+                      "next release; use periodic_flight.flight.averaged_derivatives(FlightModel"
+                      "(insect, SectionCFD(...)), trim) (the one implementation of §11)",
+                      DeprecationWarning, stacklevel=2)
+        phase = np.arange(n_phase) / n_phase
+        tab, cycles = self._tabulate(wing, phase, np.zeros((n_phase, 3)), delta, executor)
+        return MeanDerivatives(mean_loads=periodic_mean(phase, tab.orbit_loads),
+                               derivatives=periodic_mean(phase, tab.derivatives),
+                               delta=check_delta(delta), cycles=np.array(cycles, dtype=int))
+
+    @staticmethod
+    def _submit(specs, phases, executor) -> list[_Sampled]:
+        if executor is None:
+            workers = max(1, min(len(specs), os.cpu_count() or 1))
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                futures = [pool.submit(_execute, run, s, ph)
+                           for (run, s), ph in zip(specs, phases)]
+                return [f.result() for f in futures]
+        futures = [executor.submit(_execute, run, s, ph) for (run, s), ph in zip(specs, phases)]
+        return [f.result() for f in futures]
+
+    # -- flow memory (flight-model §12) ---------------------------------------------------------
     def periodic_flow(self, wing: WingMotion, t, x):
         """The flow state at the end of the converged cycle for the periodic body motion x(t).
 
-        The start of a simulation coupled with the body (model reference §12) on the orbit:
-        :class:`CoupledSection`'s ``initial_flow``. The run is the one :meth:`section_loads`
+        The start of a simulation coupled with the body (flight-model §12) on the orbit:
+        :meth:`coupled_flow`'s ``initial_flow``. The run is the one :meth:`section_loads`
         and :meth:`tabulate` make for the same ``t`` and ``x`` (a cache hit after them).
 
         Parameters
@@ -425,157 +621,29 @@ class SectionCFD(AeroModel):
                              "is only phase-averaged has no state on the periodic orbit")
         t = np.atleast_1d(np.asarray(t, dtype=float))
         run = self.section_run(wing, self._body_samples(wing.period, t, x))
-        return run_periodic(run, **self._settings("section"))["state"]
+        return run_periodic(run, **self._settings("section")).state
 
-    def loads_numeric(self, wing: WingMotion, t, x, xdot=None) -> np.ndarray:
-        """Loads (n, 3) X_A, Z_A, M_A (SI) of the converged cycle at times ``t``.
-
-        See :meth:`section_loads`; ``xdot`` is not used.
-        """
-        return self.section_loads(wing, t, x).loads
-
-    # -- derivative runs (model reference §9, §11) ----------------------------------------------
-    def tabulate(self, wing: WingMotion, phase, orbit, delta, *,
-                 executor: Executor | None = None) -> Tabulated:
-        r"""Orbit loads and ±Δ central-difference derivatives as an :class:`aero.Tabulated`.
+    def coupled_flow(self, wing: WingMotion, body, *, t0: float = 0.0,
+                     initial_flow=None) -> CoupledSection:
+        """The section flow advanced step by step with the body (:class:`CoupledSection`).
 
         Parameters
         ----------
         wing : WingMotion
-        phase : (n,) array_like
-            Phases t/T in [0, 1), increasing, at which the loads are tabulated.
-        orbit : (n, 3) or (n, 4) array_like
-            Body motion u, w (m/s), q (rad/s) (θ ignored) of the periodic orbit at ``phase``.
-        delta : float, (3,) sequence or mapping
-            Δu, Δw (m/s), Δq (rad/s); one float applies to all three (mind the units); a
-            mapping ``{"u": ..., "w": ..., "q": ...}``.
-        executor : concurrent.futures.Executor or None
-            Where the seven independent runs go (any object with ``.submit``, e.g.
-            ``dask.distributed.Client(...).get_executor()``); default a
-            :class:`~concurrent.futures.ProcessPoolExecutor` over ``os.cpu_count()`` workers.
+            The right wing (SI); time 0 of its motion is time 0 of the flow.
+        body : (3,) array_like
+            u, w (m/s), q (rad/s) at ``t0``.
+        t0 : float
+            Start time (s).
+        initial_flow : FlowState, optional
+            A :meth:`periodic_flow` state (whole wingbeats from ``t0``); default from rest.
 
         Returns
         -------
-        aero.Tabulated
-
-        Notes
-        -----
-        Runs: the orbit x₀(t), and x₀(t) ± Δ_j e_j for j in (u, w, q), each until periodic
-        (or phase-averaged, ``average``; then mind the noise of the differences);
-        ``∂L_i/∂x_j(t) = (L_i⁺(t) − L_i⁻(t)) / (2Δ_j)`` (model reference §9). Tasks carry
-        sampled kinematics arrays, never CasADi objects.
+        CoupledSection
+            A :class:`periodic_flight.aero.CoupledFlow`.
         """
-        return self._tabulate(wing, phase, orbit, delta, executor)[0]
-
-    def _tabulate(self, wing, phase, orbit, delta, executor):
-        phase = np.asarray(phase, dtype=float)
-        orbit = np.asarray(orbit, dtype=float).reshape(phase.size, -1)[:, :3]
-        if np.any(np.diff(phase) <= 0) or phase[0] < 0 or phase[-1] >= 1:
-            raise ValueError("phase must increase strictly within [0, 1)")
-        d = self._delta(delta)
-        base = self._body_samples(wing.period, phase * wing.period, orbit)
-        runs = [("orbit", base)]
-        for j, var in enumerate(_VARIABLES):
-            for sign, tag in ((1.0, "+"), (-1.0, "-")):
-                runs.append((f"{var}{tag}", base + sign * d[j] * np.eye(3)[j]))
-        results = self._map(wing, runs, phase, executor)
-        geom, speed, _ = self._setup(wing)
-        loads = [self._body_loads(wing, geom, speed, phase, r["force"], r["moment"])
-                 for r in results]
-        deriv = np.zeros((phase.size, 3, 3))
-        for j in range(3):
-            deriv[:, :, j] = (loads[1 + 2 * j] - loads[2 + 2 * j]) / (2.0 * d[j])
-        tab = Tabulated(phase=phase, orbit_loads=loads[0], orbit=orbit, derivatives=deriv,
-                        period=wing.period)
-        return tab, [r["cycles"] for r in results]
-
-    def mean_derivatives(self, wing: WingMotion, delta, *, executor: Executor | None = None,
-                         n_phase: int = 256) -> MeanDerivatives:
-        r"""Cycle-mean loads and their ±Δ derivatives with the body held at u = w = q = 0 (§11).
-
-        Parameters
-        ----------
-        wing : WingMotion
-        delta : float, (3,) sequence or mapping
-            Δu, Δw (m/s), Δq (rad/s), as in :meth:`tabulate`.
-        executor : concurrent.futures.Executor or None
-            As in :meth:`tabulate`.
-        n_phase : int
-            Uniform phases over which the cycle means are taken.
-
-        Returns
-        -------
-        MeanDerivatives
-
-        Notes
-        -----
-        ``L̄ = ∫₀¹ L dt``, ``∂L̄_i/∂x_j = (L̄_i(Δ_j e_j) − L̄_i(−Δ_j e_j)) / (2Δ_j)``, with the
-        body motion constant (no intra-cycle oscillation).
-        """
-        phase = np.arange(n_phase) / n_phase
-        tab, cycles = self._tabulate(wing, phase, np.zeros((n_phase, 3)), delta, executor)
-        return MeanDerivatives(mean_loads=tab.orbit_loads.mean(axis=0),
-                               derivatives=tab.derivatives.mean(axis=0),
-                               delta=self._delta(delta), cycles=np.array(cycles, dtype=int))
-
-    @staticmethod
-    def _delta(delta) -> np.ndarray:
-        if isinstance(delta, Mapping):
-            d = np.array([float(delta[v]) for v in _VARIABLES])
-        else:
-            d = np.broadcast_to(np.asarray(delta, dtype=float), (3,)).copy()
-        if not np.all(d > 0):
-            raise ValueError(f"delta must be positive (Δu, Δw, Δq), got {d}")
-        return d
-
-    def loads_many(self, calls, *, executor: Executor | None = None) -> list[np.ndarray]:
-        """:meth:`loads_numeric` of several independent cases, run in parallel.
-
-        Parameters
-        ----------
-        calls : sequence of tuples
-            ``(wing, t, x)`` or ``(wing, t, x, xdot)``, as :meth:`loads_numeric` takes them
-            (each its own kinematics and body motion).
-        executor : concurrent.futures.Executor or None
-            As in :meth:`tabulate` (default: a process pool over the cores).
-
-        Returns
-        -------
-        list of (n, 3) ndarray
-            X_A, Z_A, M_A (SI) of each call, in order.
-
-        Notes
-        -----
-        The tasks carry the sampled section runs (arrays), not the wings, so the wing motions
-        need not be picklable; the flight module's numeric pipeline uses this method for its
-        held-body and kinematic-parameter runs.
-        """
-        specs, phases, maps = [], [], []
-        for k, call in enumerate(calls):
-            wing, t, x = call[:3]
-            t = np.atleast_1d(np.asarray(t, dtype=float))
-            specs.append((self.section_run(wing, self._body_samples(wing.period, t, x)),
-                          self._settings(f"run {k + 1}")))
-            phases.append(np.mod(t / wing.period, 1.0))
-            maps.append((wing, *self._setup(wing)[:2]))
-        results = self._submit(specs, phases, executor)
-        return [self._body_loads(wing, geom, speed, ph, r["force"], r["moment"])
-                for (wing, geom, speed), ph, r in zip(maps, phases, results)]
-
-    def _map(self, wing, runs, phase, executor) -> list[dict]:
-        specs = [(self.section_run(wing, body), self._settings(label)) for label, body in runs]
-        return self._submit(specs, [phase] * len(specs), executor)
-
-    @staticmethod
-    def _submit(specs, phases, executor) -> list[dict]:
-        if executor is None:
-            workers = max(1, min(len(specs), os.cpu_count() or 1))
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                futures = [pool.submit(_execute, run, s, ph)
-                           for (run, s), ph in zip(specs, phases)]
-                return [f.result() for f in futures]
-        futures = [executor.submit(_execute, run, s, ph) for (run, s), ph in zip(specs, phases)]
-        return [f.result() for f in futures]
+        return CoupledSection(self, wing, body, t0=t0, initial_flow=initial_flow)
 
     def __repr__(self) -> str:
         avg = "" if self.average is None else f"average={self.average!r}, "

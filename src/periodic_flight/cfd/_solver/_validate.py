@@ -1,4 +1,4 @@
-r"""Validation cases of the solver against published values (aerodynamics.md §2).
+r"""Validation cases of the solver against published values (aerodynamics §2).
 
 * ``cylinder-re40`` (steady): C_D in 1.50–1.62, recirculation length L/D in 2.1–2.35;
 * ``cylinder-re100`` (shedding): St in 0.160–0.168, mean C_D in 1.30–1.40, lift amplitude C_L′
@@ -397,7 +397,7 @@ def validate(case: str, *, json: str | None = None, figure: str | None = None, v
 
     Notes
     -----
-    Accepted ranges (aerodynamics.md §2): cylinder Re 40 C_D 1.50–1.62, L/D 2.1–2.35;
+    Accepted ranges (aerodynamics §2): cylinder Re 40 C_D 1.50–1.62, L/D 2.1–2.35;
     cylinder Re 100 St 0.160–0.168, mean C_D 1.30–1.40, C_L′ 0.30–0.36; thin ellipse at
     Re 100, α = 15°–75°: C_L, C_D over chords 2–5 within 25 % of 1.2 sin 2α and 1.4 − cos 2α;
     hovering stroke: cycle-mean forces change < 2 % from the default to a finer grid and step.

@@ -42,8 +42,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..aero import WingMotion, wing_angular_velocity
-from ._motion import FrameState
+from ...aero import WingMotion, wing_angular_velocity
+from .._solver._motion import FrameState
 
 __all__ = ["SectionKinematics", "SectionMotion", "StripGeometry", "reference_speed",
            "section_kinematics", "strip_geometry", "wing_frames"]
@@ -82,7 +82,7 @@ def strip_geometry(wing: WingMotion, chord: str = "mean") -> StripGeometry:
     ----------
     wing : WingMotion
     chord : {"mean", "local"}
-        Section chord: the mean chord c̄ = S/R (the reference length of the model reference §5,
+        Section chord: the mean chord c̄ = S/R (the reference length of flight-model §5,
         so that the section Reynolds number is the insect's Re) or the planform chord c(r₂).
 
     Returns

@@ -35,14 +35,13 @@ import math
 
 import numpy as np
 
-from ..aero import WingMotion
-from ._errors import CFDError
-from ._forces import surface_loads
-from ._motion import FrameState
-from ._section import SectionCFD
+from ...aero import WingMotion
+from .._solver._errors import CFDError
+from .._solver._forces import surface_loads
+from .._solver._motion import FrameState
+from .._solver._simulate import check_resolution, stepper
+from .._solver._stepping import FlowState, initial_state
 from ._section_motion import SectionMotion
-from ._simulate import check_resolution, stepper
-from ._stepping import FlowState, initial_state
 
 __all__ = ["CoupledSection", "DrivenSectionMotion"]
 
@@ -141,10 +140,14 @@ class DrivenSectionMotion:
 class CoupledSection:
     """The section flow of a :class:`SectionCFD`, advanced step by step with the body motion.
 
+    :meth:`SectionCFD.coupled_flow` makes one; it is a
+    :class:`periodic_flight.aero.CoupledFlow` (``time``, ``loads()``, ``advance(body, rate)``).
+
     Parameters
     ----------
     aero : SectionCFD
-        Supplies the grid, solver options, thickness, chord choice and kinematics samples.
+        Supplies the grid, solver options, thickness, chord choice and kinematics samples (its
+        ``_setup``, ``section_run`` and ``_body_loads``).
     wing : WingMotion
         The right wing (SI); time 0 of its motion is time 0 of the flow.
     initial_body : (3,) array_like
@@ -184,19 +187,18 @@ class CoupledSection:
     (3,)
     """
 
-    def __init__(self, aero: SectionCFD, wing: WingMotion, initial_body=(0.0, 0.0, 0.0), *,
+    def __init__(self, aero, wing: WingMotion, initial_body=(0.0, 0.0, 0.0), *,
                  t0: float = 0.0, initial_flow: FlowState | None = None):
-        if not isinstance(aero, SectionCFD):
-            raise TypeError(f"aero={aero!r}: a coupled section flow needs a SectionCFD")
         body = np.asarray(initial_body, dtype=float).reshape(-1)[:3]
         if body.size != 3 or not np.all(np.isfinite(body)):
             raise ValueError(f"initial_body={initial_body!r}: give finite (u, w, q) in SI")
         self.aero, self.wing = aero, wing
-        self.geometry, self.speed, self.reynolds = aero._setup(wing)
+        setup = aero._setup(wing)
+        self.geometry, self.speed, self.reynolds = setup.geometry, setup.speed, setup.reynolds
         self.time_unit = self.geometry.chord / self.speed
         zero = np.zeros((aero.samples, 3))
-        rest = aero.section_run(wing, zero)
-        units = [aero.section_run(wing, zero + np.eye(3)[j]).kinematics.motion()
+        rest = aero.section_run(wing, zero, setup)
+        units = [aero.section_run(wing, zero + np.eye(3)[j], setup).kinematics.motion()
                  for j in range(3)]
         self.grid, self.nu, self.options = rest.grid, rest.nu, rest.options
         self.motion = DrivenSectionMotion(rest.kinematics.motion(), units)

@@ -114,19 +114,27 @@ class FlowResult:
         f = self.force_inertial / q
         return {"t": self.t, "cx": f.real, "cy": f.imag, "cm": self.moment / (q * c)}
 
-    def plot(self, ax=None):
-        """Plot the inertial force components and the moment against time; return the axes."""
+    def plot(self, *, fig=None):
+        """The inertial force components and the moment against time.
+
+        Returns
+        -------
+        control.ControlPlot
+            ``axes`` (1, 1); ``lines[0, 0]`` F_x, F_y, M.
+        """
+        import control
         import matplotlib.pyplot as plt
 
-        if ax is None:
-            _, ax = plt.subplots()
+        fig = fig or plt.figure()
+        ax = fig.subplots()
         f = self.force_inertial
-        ax.plot(self.t, f.real, label="$F_x$")
-        ax.plot(self.t, f.imag, label="$F_y$")
-        ax.plot(self.t, self.moment, label="$M$")
+        lines = np.empty((1, 1), dtype=object)
+        lines[0, 0] = [*ax.plot(self.t, f.real, label="$F_x$"),
+                       *ax.plot(self.t, f.imag, label="$F_y$"),
+                       *ax.plot(self.t, self.moment, label="$M$")]
         ax.set_xlabel("t")
-        ax.legend()
-        return ax
+        legend = ax.legend()
+        return control.ControlPlot(lines, np.array([[ax]]), fig, legend)
 
     def __repr__(self) -> str:
         return (

@@ -55,13 +55,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..._frozen import freeze_fields
+from .._solver._errors import CFDError
+from .._solver._grid import EllipticGrid
+from .._solver._simulate import SolverOptions, simulate, stepper
 from ._cache import RunCache, run_key, state_from_arrays, state_to_arrays
-from ._errors import CFDError
-from ._grid import EllipticGrid
 from ._section_motion import SectionKinematics
-from ._simulate import SolverOptions, simulate, stepper
 
-__all__ = ["PhaseAverage", "SectionRun", "cycle_change", "mean_statistics", "run_periodic"]
+__all__ = ["PeriodicRun", "PhaseAverage", "SectionRun", "cycle_change", "mean_statistics",
+           "run_periodic"]
 
 _COMPARE = np.arange(256) / 256.0  # phases at which cycles are compared and averaged
 _RHO_MAX = 0.9
@@ -364,9 +366,53 @@ class _Runner:
 
 
 # -- the driver ---------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class PeriodicRun:
+    """The result of :func:`run_periodic`: the last (or phase-averaged) cycle and its history.
+
+    Attributes
+    ----------
+    cycle : _Cycle
+        The last cycle, or the phase-averaged one: ``phase``, ``force``, ``moment`` per span in
+        section axes, solver units (``at(phase)`` interpolates).
+    cycles : int
+        All cycles run, the transient included.
+    changes : (cycles - 1,) ndarray
+        δ of every cycle after the first.
+    averaged : int
+        N, the cycles in the phase average (0 in periodic mode).
+    stderr, drift : (3,) ndarray
+        Relative standard errors ε of the mean F'_x, F'_y, M' and the drift of the window
+        (module docstring); nan in periodic mode.
+    cycle_means : (N, 3) ndarray
+        Per-cycle means of F'_x, F'_y, M' of the averaged cycles.
+    cycle_force, cycle_moment : (N, 256) ndarray
+        Samples of the averaged cycles at phases j/256.
+    state : FlowState or None
+        Periodic mode: the flow after the converged cycle, at exactly a whole number of
+        periods; ``None`` when averaged.
+    """
+
+    cycle: _Cycle
+    cycles: int
+    changes: np.ndarray
+    averaged: int
+    stderr: np.ndarray
+    drift: np.ndarray
+    cycle_means: np.ndarray
+    cycle_force: np.ndarray
+    cycle_moment: np.ndarray
+    state: object = field(default=None, repr=False)
+
+    def __post_init__(self):
+        freeze_fields(self, ("changes", "stderr", "drift", "cycle_means"))
+        freeze_fields(self, ("cycle_force",), complex)
+        freeze_fields(self, ("cycle_moment",))
+
+
 def run_periodic(run: SectionRun, *, cycle_tol: float = 0.005, max_cycles: int = 30,
                  average: PhaseAverage | None = None, cache_dir=None, progress: bool = False,
-                 label: str = "section") -> dict:
+                 label: str = "section") -> PeriodicRun:
     """Run the section flow cycle after cycle until periodic, or phase-average it; use the cache.
 
     Parameters
@@ -391,15 +437,7 @@ def run_periodic(run: SectionRun, *, cycle_tol: float = 0.005, max_cycles: int =
 
     Returns
     -------
-    dict
-        ``cycle`` (the last cycle, or the phase-averaged one: phase, force, moment per span in
-        section axes, solver units), ``cycles`` (int, all cycles run, the transient included),
-        ``changes`` (list of δ, one per cycle after the first), ``averaged`` (N, 0 in periodic
-        mode), ``stderr`` ((3,) relative standard errors ε of the mean F'_x, F'_y, M'; nan),
-        ``drift`` ((3,); nan), ``cycle_means`` ((N, 3) per-cycle means of F'_x, F'_y, M'),
-        ``cycle_force``, ``cycle_moment`` ((N, 256) samples of the averaged cycles at phases
-        j/256), ``state`` (periodic mode: the :class:`FlowState` after the converged cycle,
-        at exactly a whole number of periods; ``None`` when averaged).
+    PeriodicRun
 
     Raises
     ------
@@ -425,7 +463,7 @@ def run_periodic(run: SectionRun, *, cycle_tol: float = 0.005, max_cycles: int =
         runner.close()
 
 
-def _until_periodic(runner: _Runner, cycle_tol: float, max_cycles: int) -> dict:
+def _until_periodic(runner: _Runner, cycle_tol: float, max_cycles: int) -> PeriodicRun:
     hist = runner.hist
     while not (hist.changes and hist.changes[-1] < cycle_tol):
         if hist.cycles >= max_cycles:
@@ -436,13 +474,14 @@ def _until_periodic(runner: _Runner, cycle_tol: float, max_cycles: int) -> dict:
                            None if hist.state is None else hist.state.t)
         runner.advance()
     n = len(_COMPARE)
-    return {"cycle": hist.last, "cycles": hist.cycles, "changes": hist.changes, "averaged": 0,
-            "stderr": np.full(3, np.nan), "drift": np.full(3, np.nan),
-            "cycle_means": np.zeros((0, 3)), "cycle_force": np.zeros((0, n), dtype=complex),
-            "cycle_moment": np.zeros((0, n)), "state": hist.state}
+    return PeriodicRun(cycle=hist.last, cycles=hist.cycles, changes=hist.changes, averaged=0,
+                       stderr=np.full(3, np.nan), drift=np.full(3, np.nan),
+                       cycle_means=np.zeros((0, 3)),
+                       cycle_force=np.zeros((0, n), dtype=complex),
+                       cycle_moment=np.zeros((0, n)), state=hist.state)
 
 
-def _until_averaged(runner: _Runner, average: PhaseAverage, max_cycles: int) -> dict:
+def _until_averaged(runner: _Runner, average: PhaseAverage, max_cycles: int) -> PeriodicRun:
     """Test the stopping rule at N = min_cycles, min_cycles + 1, …: the first N that passes.
 
     Cycles already in the cache are used, not rerun; the result does not depend on how many
@@ -470,7 +509,6 @@ def _until_averaged(runner: _Runner, average: PhaseAverage, max_cycles: int) -> 
                            f"max_cycles (about {start + need} for this spread) or mean_tol",
                            hist.state.t)
         stop += 1
-    return {"cycle": avg.cycle, "cycles": stop, "changes": hist.changes[:stop - 1],
-            "averaged": stop - start, "stderr": avg.stderr, "drift": avg.drift,
-            "cycle_means": avg.means, "cycle_force": force, "cycle_moment": moment,
-            "state": None}
+    return PeriodicRun(cycle=avg.cycle, cycles=stop, changes=hist.changes[:stop - 1],
+                       averaged=stop - start, stderr=avg.stderr, drift=avg.drift,
+                       cycle_means=avg.means, cycle_force=force, cycle_moment=moment)

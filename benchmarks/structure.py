@@ -133,7 +133,28 @@ def lines_and_names() -> dict:
     return out
 
 
-def walk(insect: str) -> dict:
+def _numeric_model(insect: str):
+    """A numeric-only stand-in of the quasi-steady model (the defect-correction route)."""
+    from periodic_flight.aero import WANG_2004, AeroModel, QuasiSteady
+    from periodic_flight.flight import FlightModel, load_insect
+
+    class NumericOnly(AeroModel):
+        symbolic = False
+
+        def __init__(self, qs):
+            self.qs = qs
+
+        def loads(self, wing, t, x, xdot=None):
+            raise NotImplementedError("numeric only")
+
+        def loads_numeric(self, wing, t, x, xdot=None):
+            return self.qs.loads_numeric(wing, t, x, xdot)
+
+    qs = QuasiSteady(coefficients=WANG_2004, added_mass="acceleration")
+    return FlightModel(load_insect(insect), NumericOnly(qs))
+
+
+def walk(insect: str, numeric: bool = False) -> dict:
     import periodic_flight.flight as flight
 
     seq = []
@@ -149,9 +170,11 @@ def walk(insect: str) -> dict:
         elif event == "return":
             enter(frame.f_back)
 
+    target = _numeric_model(insect) if numeric else insect
+    kwargs = {"disturbances": (), "bode": False} if numeric else {}
     sys.setprofile(prof)
     try:
-        flight.analyze(insect)
+        flight.analyze(target, **kwargs)
     finally:
         sys.setprofile(None)
     visits = collections.Counter(seq)
@@ -171,6 +194,9 @@ def walk(insect: str) -> dict:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--walk", metavar="INSECT", help="also trace analyze(INSECT)")
+    p.add_argument("--numeric", action="store_true",
+                   help="trace the analysis of a numeric-only stand-in of the quasi-steady "
+                        "model instead (no disturbances, no Bode)")
     p.add_argument("--json", metavar="FILE", help="write the figures as JSON")
     args = p.parse_args(argv)
     graph = import_graph()
@@ -187,7 +213,7 @@ def main(argv=None) -> int:
             len(v) for v in top.values()),
     }
     if args.walk:
-        result["walk"] = walk(args.walk)
+        result["walk"] = walk(args.walk, numeric=args.numeric)
     text = json.dumps(result, indent=2, ensure_ascii=False)
     if args.json:
         Path(args.json).write_text(text + "\n", encoding="utf-8")

@@ -15,6 +15,7 @@ from ._interface import NoAerodynamics as NoAerodynamics
 from ._interface import Tabulated as Tabulated
 from ._interface import WingMotion as WingMotion
 from ._interface import check_delta as check_delta
+from ._interface import check_loads as check_loads
 from ._interface import wing_angular_velocity as wing_angular_velocity
 from ._planform import BetaPlanform as BetaPlanform
 from ._quasi_steady import QuasiSteady as QuasiSteady
@@ -22,5 +23,5 @@ from ._quasi_steady import QuasiSteady as QuasiSteady
 __all__ = [
     "AeroModel", "CoupledFlow", "NoAerodynamics", "QuasiSteady", "Tabulated", "WingMotion",
     "BetaPlanform", "ForceCoefficients", "DICKINSON_1999", "WANG_2004", "check_delta",
-    "wing_angular_velocity",
+    "check_loads", "wing_angular_velocity",
 ]

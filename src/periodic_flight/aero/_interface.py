@@ -78,7 +78,7 @@ from ._planform import BetaPlanform
 from ._tabulated import read_runs
 
 __all__ = ["AeroModel", "CoupledFlow", "NoAerodynamics", "Tabulated", "WingMotion",
-           "check_delta", "wing_angular_velocity"]
+           "check_delta", "check_loads", "wing_angular_velocity"]
 
 _VARIABLES = ("u", "w", "q")
 
@@ -174,11 +174,18 @@ def check_delta(delta) -> np.ndarray:
     return d
 
 
-def _checked(loads, n: int, who: str) -> np.ndarray:
+def check_loads(loads, n: int, who: str) -> np.ndarray:
+    """Loads a numeric model returned: (n, 3) and finite, else a ValueError naming ``who``.
+
+    Examples
+    --------
+    >>> check_loads([[1.0, 2.0, 3.0]], 1, "mine").shape
+    (1, 3)
+    """
     loads = np.asarray(loads, dtype=float)
     if loads.shape != (n, 3) or not np.all(np.isfinite(loads)):
-        raise ValueError(f"{who}.loads_many returned shape {loads.shape} (expected ({n}, 3)) "
-                         "or non-finite values")
+        raise ValueError(f"{who} returned loads of shape {loads.shape} (expected ({n}, 3)) or "
+                         "non-finite values")
     return loads
 
 
@@ -376,7 +383,7 @@ class AeroModel(abc.ABC):
                 xj = x.copy()
                 xj[:, j] += sign * d[j]
                 calls.append((wing, t, xj, xdot))
-        out = [_checked(v, phase.size, self.name)
+        out = [check_loads(v, phase.size, self.name)
                for v in self.loads_many(calls, executor=executor)]
         D = np.stack([(out[1 + 2 * j] - out[2 + 2 * j]) / (2.0 * d[j]) for j in range(3)],
                      axis=2)

@@ -33,7 +33,7 @@ from .._frozen import frozen_mapping
 from ..ltp import average
 from ._averaged import averaged_model
 from ._bode import bode_plot, bode_stage
-from ._disturbance import _case, disturbance_responses
+from ._disturbance import case_letter, disturbance_responses
 from ._eom import FlightModel
 from ._insect import Insect, load_insect
 from ._linearize import linearize
@@ -222,7 +222,7 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
     watch = Stopwatch()
     # check the cheap arguments before the expensive stages
     disturbances = (disturbances,) if isinstance(disturbances, str) else tuple(disturbances)
-    disturbances = tuple(dict.fromkeys(_case(c) for c in disturbances))
+    disturbances = tuple(dict.fromkeys(case_letter(c) for c in disturbances))
     if isinstance(insect, FlightModel):
         model = insect
     else:

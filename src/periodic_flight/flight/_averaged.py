@@ -54,7 +54,7 @@ from ._functions import (
     trim_parameters,
 )
 from ._options import NumericOptions
-from ._runs import run_many
+from ._runs import parameter_calls, run_many
 
 __all__ = ["AveragedDerivatives", "averaged_derivatives", "averaged_model"]
 
@@ -232,11 +232,7 @@ def _by_runs(model: FlightModel, trim, names, options: NumericOptions) -> Averag
             xdot[:, 3] = x[:, 2]  # θ̇ = q on the held body
             calls.append((wing0, t, x, xdot))
     step = options.parameter_step
-    for name in names:
-        for sign in (1.0, -1.0):
-            p = dict(params)
-            p[name] = p[name] + sign * step
-            calls.append((model.wing_motion(p), t, rest, rest))
+    calls += parameter_calls(model, params, names, step, t, rest, rest)
     out = run_many(model, calls, options)
     scale = np.array([sc.force, sc.force, sc.moment])
     means = np.array([wq @ v for v in out]) / scale  # (runs, 3), units of §5

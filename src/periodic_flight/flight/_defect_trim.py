@@ -39,11 +39,11 @@ from scipy.integrate import solve_ivp
 
 from .._frozen import frozen_array
 from .._quadrature import periodic_mean, uniform_phase
-from ..aero import AeroModel, QuasiSteady, Tabulated, WingMotion
+from ..aero import AeroModel, QuasiSteady, Tabulated, WingMotion, check_loads
 from ._eom import FlightModel
 from ._hover import hover_problem
 from ._options import NumericOptions
-from ._runs import check_loads, orbit_samples
+from ._runs import orbit_samples
 from ._shooting_trim import shooting_trim
 from ._trim_result import DefectCorrection, TrimError, TrimResult
 

@@ -30,9 +30,9 @@ from ._coupled import orbit_simulator
 from ._eom import STATES
 from ._linearize import linearize
 from ._options import NumericOptions
-from ._stability import _LABELS, identify_modes
+from ._stability import LABELS, identify_modes
 
-__all__ = ["DisturbanceResponse", "disturbance_response", "disturbance_responses"]
+__all__ = ["DisturbanceResponse", "case_letter", "disturbance_response", "disturbance_responses"]
 
 #: The cases of §12: letter → (name, default amplitude, description template).
 CASES = MappingProxyType({
@@ -56,11 +56,12 @@ HORIZON_RANGE = (2, 14)
 TOLERANCE = 1e-10
 
 _PREDICTIONS = ("ltp", "averaged", "cycle_mean")
-_NAMES = {"ltp": _LABELS["floquet"], "averaged": _LABELS["averaged"],
-          "cycle_mean": _LABELS["cycle_mean"]}
+_NAMES = {"ltp": LABELS["floquet"], "averaged": LABELS["averaged"],
+          "cycle_mean": LABELS["cycle_mean"]}
 
 
-def _case(case) -> str:
+def case_letter(case) -> str:
+    """The letter (a–d) of a case of §12 given by letter or name, else a ValueError."""
     if isinstance(case, str) and case in CASES:
         return case
     if isinstance(case, str) and case in _BY_NAME:
@@ -431,7 +432,7 @@ def disturbance_response(model, trim, case, *, horizon=None, timepts=None, ampli
     >>> r.errors["Floquet (LTP)"]["overall"] < 0.02                     # doctest: +SKIP
     True
     """
-    case = _case(case)
+    case = case_letter(case)
     ctx = _context(model, trim, horizon=horizon, timepts=timepts, sys=sys, averaged=averaged,
                    cycle_mean=cycle_mean, simulate=simulate, options=options)
     return _response(ctx, case, amplitude)
@@ -457,7 +458,7 @@ def disturbance_responses(model, trim, cases=("a", "b", "c", "d"), *, horizon=No
     dict
         Case letter → :class:`DisturbanceResponse`, in the order given.
     """
-    letters = [_case(c) for c in cases]
+    letters = [case_letter(c) for c in cases]
     ctx = _context(model, trim, horizon=horizon, timepts=timepts, sys=sys, averaged=averaged,
                    cycle_mean=cycle_mean, simulate=simulate, options=options)
     return {c: _response(ctx, c, amplitude) for c in dict.fromkeys(letters)}

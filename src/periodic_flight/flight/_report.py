@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .._frozen import thawed
-from ._stability import identify_modes
+from ._stability import LABELS, identify_modes
 
 try:  # Python 3.11+
     import tomllib
@@ -27,7 +27,7 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
 __all__ = ["paper_results", "report", "summary", "write"]
 
 #: Names of the three linear predictions (as in the stability and disturbance results).
-_LTP, _AVG, _CMEAN = "Floquet (LTP)", "averaged (§11)", "cycle mean of A(t)"
+_LTP, _AVG, _CMEAN = LABELS["floquet"], LABELS["averaged"], LABELS["cycle_mean"]
 
 
 def paper_results(insect: str) -> dict:

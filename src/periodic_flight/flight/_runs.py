@@ -24,11 +24,11 @@ import dataclasses
 import numpy as np
 
 from .._quadrature import uniform_phase
-from ..aero import Tabulated
+from ..aero import Tabulated, check_loads
 from ._eom import FlightModel
 from ._options import NumericOptions
 
-__all__ = ["check_loads", "orbit_samples", "parameter_derivatives", "run_many",
+__all__ = ["orbit_samples", "parameter_calls", "parameter_derivatives", "run_many",
            "tabulated_model"]
 
 
@@ -59,15 +59,6 @@ def orbit_samples(model: FlightModel, trim, phase):
     xd = np.array(trim.problem.f.map(n)(phase[None, :], xs, np.tile(p[:, None], n)))
     state = sc.state[:, None]
     return sc.time * phase, (state * xs).T, (state * xd / sc.time).T
-
-
-def check_loads(loads, n: int, who: str) -> np.ndarray:
-    """Loads returned by a numeric model: (n, 3) and finite, else a ValueError naming it."""
-    loads = np.asarray(loads, dtype=float)
-    if loads.shape != (n, 3) or not np.all(np.isfinite(loads)):
-        raise ValueError(f"{who}.loads_numeric returned shape {loads.shape} (expected ({n}, 3)) "
-                         "or non-finite values")
-    return loads
 
 
 def run_many(model: FlightModel, calls, options: NumericOptions) -> list[np.ndarray]:
@@ -128,14 +119,19 @@ def parameter_derivatives(model: FlightModel, params, names, t, x, xdot,
         δ = ``options.parameter_step``.
     """
     step = options.parameter_step
+    out = run_many(model, parameter_calls(model, params, names, step, t, x, xdot), options)
+    if not names:
+        return np.zeros((np.size(t), 3, 0))
+    return np.stack([(out[2 * k] - out[2 * k + 1]) / (2.0 * step) for k in range(len(names))],
+                    axis=2)
+
+
+def parameter_calls(model: FlightModel, params, names, step: float, t, x, xdot) -> list:
+    """The calls ``(wing, t, x, xdot)`` of the runs p₀ ± δ e_k, k in ``names`` (+ before −)."""
     calls = []
     for name in names:
         for sign in (1.0, -1.0):
             p = dict(params)
             p[name] = p[name] + sign * step
             calls.append((model.wing_motion(p), t, x, xdot))
-    out = run_many(model, calls, options)
-    if not names:
-        return np.zeros((np.size(t), 3, 0))
-    return np.stack([(out[2 * k] - out[2 * k + 1]) / (2.0 * step) for k in range(len(names))],
-                    axis=2)
+    return calls

@@ -28,12 +28,13 @@ from ._averaged import averaged_model
 from ._linearize import linearize
 from ._options import NumericOptions
 
-__all__ = ["Mode", "StabilityAnalysis", "identify_modes", "stability_analysis"]
+__all__ = ["LABELS", "Mode", "StabilityAnalysis", "identify_modes", "stability_analysis"]
 
 #: The mode structure of §11: an unstable oscillatory pair, a fast and a slow subsidence.
 REFERENCE_STRUCTURE = ("oscillatory", "fast subsidence", "slow subsidence")
-_LABELS = {"floquet": "Floquet (LTP)", "averaged": "averaged (§11)",
-           "cycle_mean": "cycle mean of A(t)"}
+#: The names of the three sets of roots in every output.
+LABELS = {"floquet": "Floquet (LTP)", "averaged": "averaged (§11)",
+          "cycle_mean": "cycle mean of A(t)"}
 
 
 @dataclass(frozen=True)
@@ -190,7 +191,7 @@ class StabilityAnalysis:
         head = (f"StabilityAnalysis({self.insect}, {self.aero}; T = "
                 f"{1e3 * self.wingbeat_period:.4g} ms; roots per wingbeat)")
         lines = [head]
-        for key, label in _LABELS.items():
+        for key, label in LABELS.items():
             lines.append(f"  {label}:")
             lines.extend(f"    {m.kind:<16}{m}" for m in self.modes[key])
         nu = ", ".join(f"{abs(v):.5f}∠{math.degrees(np.angle(v)):.3g}°" for v in self.multipliers)
@@ -225,7 +226,7 @@ class StabilityAnalysis:
         for key, values in roots.items():
             marker, size = styles[key]
             nu = self.multipliers if key == "floquet" else np.exp(values)
-            kw = {"ms": size, "mew": 1.6, "ls": "none", "label": _LABELS[key]}
+            kw = {"ms": size, "mew": 1.6, "ls": "none", "label": LABELS[key]}
             if marker == "o":
                 kw["mfc"] = "none"
             lines[0, 0].append(ax_nu.plot(nu.real, nu.imag, marker, **kw)[0])

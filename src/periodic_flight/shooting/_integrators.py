@@ -61,6 +61,8 @@ import math
 import casadi as ca
 import numpy as np
 
+from .._memo import memo
+
 __all__ = ["SegmentIntegrator", "INTEGRATORS"]
 
 INTEGRATORS = ("cvodes", "rk")
@@ -118,7 +120,6 @@ class SegmentIntegrator:
         self.np = dynamics.size1_in(2)
         self.nq = dynamics.size1_out(1)
         options = dict(options or {})
-        self._cache: dict = {}
         if kind == "cvodes":
             itol = float(np.clip(tol * 1e-2, 1e-14, 1e-8))
             jtol = options.pop("jacobian_tol", float(np.clip(tol * 1e2, 1e-12, 1e-6)))
@@ -169,10 +170,8 @@ class SegmentIntegrator:
         control; the Newton Jacobian and the factors use :meth:`variational` instead.
         """
         steps = 0 if self.steps is None else max(1, math.ceil(self.steps * fraction - 1e-9))
-        key = ("segment", steps)
-        if key not in self._cache:
-            self._cache[key] = self._cvodes_segment() if steps == 0 else self._rk_segment(steps)
-        return self._cache[key]
+        return memo(self, ("segment", steps),
+                    lambda: self._cvodes_segment() if steps == 0 else self._rk_segment(steps))
 
     def _cvodes_segment(self):
         tau, x, p, tk, h, ode, quad = self._symbols()
@@ -199,10 +198,8 @@ class SegmentIntegrator:
             raise ValueError("variational: only the 'cvodes' integrator integrates the "
                              "variational equations; 'rk' differentiates its own steps")
         tol = self.jacobian_tol if tol is None else float(tol)
-        key = ("variational", int(n_sens), tol, bool(quadratures))
-        if key not in self._cache:
-            self._cache[key] = self._cvodes_variational(int(n_sens), tol, bool(quadratures))
-        return self._cache[key]
+        return memo(self, ("variational", int(n_sens), tol, bool(quadratures)),
+                    lambda: self._cvodes_variational(int(n_sens), tol, bool(quadratures)))
 
     def _cvodes_variational(self, m, tol, quadratures):
         tau, x, p, tk, h, ode, quad = self._symbols()
@@ -251,8 +248,7 @@ class SegmentIntegrator:
 
     def sampler(self, samples: int) -> ca.Function:
         """``(x0, p, t0, h) -> (X, Q)``: states and running quadratures at τ = j/S, j=0..S."""
-        key = ("sampler", samples)
-        if key not in self._cache:
+        def build():
             if self.kind == "cvodes":
                 tau, x, p, tk, h, ode, quad = self._symbols()
                 dae = {"x": x, "p": ca.vertcat(p, tk, h), "t": tau, "ode": ode, "quad": quad}
@@ -274,7 +270,7 @@ class SegmentIntegrator:
                 X = ca.horzcat(x0, out[0])
                 Q = ca.horzcat(ca.MX.zeros(self.nq), ca.cumsum(out[1].T).T) \
                     if self.nq else ca.MX(0, samples + 1)
-            fun = ca.Function("sampler", [x0, pp, t0, hh], [X, Q], ["x0", "p", "t0", "h"],
-                              ["X", "Q"])
-            self._cache[key] = fun
-        return self._cache[key]
+            return ca.Function("sampler", [x0, pp, t0, hh], [X, Q], ["x0", "p", "t0", "h"],
+                               ["X", "Q"])
+
+        return memo(self, ("sampler", samples), build)

@@ -24,6 +24,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from .._memo import memo
 from ._errors import ShootingError
 from ._integrators import INTEGRATORS, SegmentIntegrator
 from ._newton import RootResult, evaluate, ipopt, newton, singular
@@ -248,7 +249,6 @@ class PeriodicOrbitProblem:
         self._G_plain = (z, c, G)
         self._G_wrapped = None  # _G_sym of "cvodes", built on first use
         self._ipopt = None
-        self._factor_cache = {}
 
     @property
     def _G_sym(self):
@@ -547,9 +547,7 @@ class PeriodicOrbitProblem:
     # ---- post-processing helpers: segment factors of the monodromy matrix -------------
     def _mapped(self, key, make):
         """A mapped CasADi function of the post-processing, built on first use and kept."""
-        if key not in self._factor_cache:
-            self._factor_cache[key] = make()
-        return self._factor_cache[key]
+        return memo(self, ("mapped", key), make)
 
     def _factors(self, nodes, p, count):
         """Start points (count, n) and factors (count, n, n) over ``count`` equal segments.
@@ -560,7 +558,8 @@ class PeriodicOrbitProblem:
         """
         K = nodes.shape[0]
         m = count // K
-        if count not in self._factor_cache:
+
+        def build():
             x, pp, t0, h = (ca.MX.sym(n, k) for n, k in
                             (("x0", self.spec.nx), ("p", self._integ.np), ("t0", 1),
                              ("h", 1)))
@@ -577,8 +576,9 @@ class PeriodicOrbitProblem:
             # x_{j+1} = Φ_j(x_j), F_j = ∂Φ_j/∂x_j along each shooting segment, mapped over
             # the nodes
             chain = jac.mapaccum("factors", m)
-            self._factor_cache[count] = chain.map(K) if K > 1 else chain
-        chain = self._factor_cache[count]
+            return chain.map(K) if K > 1 else chain
+
+        chain = memo(self, ("factors", count), build)
         h = self.period / count
         starts = self.spec.t0 + h * np.arange(count)[None, :]
         ends, F = chain(nodes.T, np.tile(p[:, None], count), starts, np.full((1, count), h))

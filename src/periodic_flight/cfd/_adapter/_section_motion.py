@@ -35,13 +35,13 @@ wing share it), time c_s/U_s, kinematic viscosity 1/Re with Re = U_s c_s/ν.
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
+from ..._memo import memo
 from ...aero import WingMotion, wing_angular_velocity
 from .._solver._motion import FrameState
 
@@ -122,11 +122,15 @@ def strip_geometry(wing: WingMotion, chord: str = "mean") -> StripGeometry:
                          couple_factor=couple, center_of_force=float(r_f))
 
 
-@functools.lru_cache(maxsize=16)  # WingMotion hashes by identity (eq=False)
 def _frames_function(wing: WingMotion) -> ca.Function:
-    t = ca.SX.sym("t")
-    R = ca.SX(wing.rotation(t))
-    return ca.Function("frames", [t], [R, wing_angular_velocity(R, t)], ["t"], ["R", "omega"])
+    """``frames(t) -> (R, omega)`` of the wing, built once per wing (kept on it)."""
+    def build():
+        t = ca.SX.sym("t")
+        R = ca.SX(wing.rotation(t))
+        return ca.Function("frames", [t], [R, wing_angular_velocity(R, t)], ["t"],
+                           ["R", "omega"])
+
+    return memo(wing, "frames", build)
 
 
 def wing_frames(wing: WingMotion, t) -> tuple[np.ndarray, np.ndarray]:

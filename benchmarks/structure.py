@@ -16,7 +16,6 @@ from another module; returns = visits - 1).
 from __future__ import annotations
 
 import argparse
-import ast
 import collections
 import importlib
 import json
@@ -24,85 +23,12 @@ import sys
 import types
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1] / "src" / "periodic_flight"
+REPO = Path(__file__).resolve().parents[1]
+ROOT = REPO / "src" / "periodic_flight"
 PACKAGES = ("ltp", "shooting", "aero", "cfd", "flight")
-
-
-def modules() -> dict[str, Path]:
-    out = {}
-    for path in sorted(ROOT.rglob("*.py")):
-        rel = path.relative_to(ROOT.parent).with_suffix("")
-        parts = list(rel.parts)
-        if parts[-1] == "__init__":
-            parts = parts[:-1]
-        out[".".join(parts)] = path
-    return out
-
-
-def _resolve(name: str, module: str, level: int, is_package: bool) -> str:
-    if level == 0:
-        return name
-    base = module.split(".")
-    if not is_package:
-        base = base[:-1]
-    base = base[:len(base) - (level - 1)]
-    return ".".join(base + ([name] if name else []))
-
-
-def import_graph(top_level_only: bool = False) -> dict[str, set[str]]:
-    mods = modules()
-    graph: dict[str, set[str]] = {m: set() for m in mods}
-    for mod, path in mods.items():
-        tree = ast.parse(path.read_text(encoding="utf-8"))
-        nodes = tree.body if top_level_only else ast.walk(tree)
-        is_pkg = path.name == "__init__.py"
-        for node in nodes:
-            targets = []
-            if isinstance(node, ast.Import):
-                targets = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom):
-                base = _resolve(node.module or "", mod, node.level, is_pkg)
-                targets = [base] + [f"{base}.{a.name}" for a in node.names]
-            for t in targets:
-                while t and t not in mods:
-                    t = t.rpartition(".")[0]
-                if t and t != mod and t.startswith("periodic_flight"):
-                    graph[mod].add(t)
-    return graph
-
-
-def loops(graph) -> list[list[str]]:
-    """Strongly connected components with more than one module (Tarjan)."""
-    index, low, stack, on, out = {}, {}, [], set(), []
-    counter = [0]
-
-    def visit(v):
-        index[v] = low[v] = counter[0]
-        counter[0] += 1
-        stack.append(v)
-        on.add(v)
-        for w in graph[v]:
-            if w not in index:
-                visit(w)
-                low[v] = min(low[v], low[w])
-            elif w in on:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            comp = []
-            while True:
-                w = stack.pop()
-                on.discard(w)
-                comp.append(w)
-                if w == v:
-                    break
-            if len(comp) > 1:
-                out.append(sorted(comp))
-
-    sys.setrecursionlimit(10000)
-    for v in graph:
-        if v not in index:
-            visit(v)
-    return out
+sys.path.insert(0, str(REPO))
+from tests.test_structure import _cycles as loops  # noqa: E402  (one import-graph reader)
+from tests.test_structure import _graph as import_graph  # noqa: E402
 
 
 def _package_graph(graph):

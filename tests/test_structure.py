@@ -33,14 +33,15 @@ def _modules() -> dict:
     return out
 
 
-def _graph() -> dict:
-    """Module → the package modules it imports (anywhere in its source)."""
+def _graph(top_level_only: bool = False) -> dict:
+    """Module → the package modules it imports (anywhere in its source, or at module level)."""
     mods = _modules()
     graph = {}
     for mod, path in mods.items():
         package = path.name == "__init__.py"
         targets = set()
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in tree.body if top_level_only else ast.walk(tree):
             if isinstance(node, ast.Import):
                 names = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom):

@@ -259,9 +259,13 @@ def test_averaged_model_matches_ad(smooth):
 
 
 # ---- the analysis -------------------------------------------------------------------------
-def test_analyze_numeric_summary(insect, numeric_hover, reference_trim):
-    aero = _NumericOnly(TRIM_STANDIN)
-    an = analyze(insect, aero=aero, hover=numeric_hover, bode=False)
+@pytest.fixture(scope="module")
+def numeric_analysis(insect, numeric_hover):
+    return analyze(insect, aero=_NumericOnly(TRIM_STANDIN), hover=numeric_hover, bode=False)
+
+
+def test_analyze_numeric_summary(insect, numeric_analysis, reference_trim):
+    an = numeric_analysis
     # no flow memory: the disturbance cases are not run, and no nearest hover: both said
     assert any("not run" in n for n in an.notes) and any("nearest" in n for n in an.notes)
     s = json.loads(json.dumps(an.summary()))
@@ -303,14 +307,14 @@ def test_deprecated_numeric_twins_give_the_pipelines_numbers(insect, smooth):
                                                                    options).derivatives)
 
 
-def test_deprecated_trim_and_analyze(insect, numeric_hover):
+def test_deprecated_trim_and_analyze(insect, numeric_hover, numeric_analysis):
     aero = _NumericOnly(TRIM_STANDIN)
     with pytest.raises(TrimError, match="did not reach trim_tol"):
         _deprecated("trim_numeric")(FlightModel(insect, aero), tol=1e-9, max_iter=1)
     an = _deprecated("analyze_numeric")(insect, aero, hover=numeric_hover, bode=False)
-    new = analyze(insect, aero=aero, hover=numeric_hover, bode=False, disturbances=(),
-                  nearest=False)
-    np.testing.assert_array_equal(an.stability.exponents, new.stability.exponents)
+    np.testing.assert_array_equal(an.stability.exponents,
+                                  numeric_analysis.stability.exponents)
+    assert not an.notes  # as before: no disturbances asked, no note on the nearest hover
     assert an.summary()["aero"] == "_NumericOnly"
     corrected = _deprecated("CorrectedAero").from_samples(
         QuasiSteady(), uniform_phase(8), np.zeros((8, 3)), numeric_hover.problem.model.scales.time)

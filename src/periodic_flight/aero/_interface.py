@@ -246,8 +246,7 @@ class AeroModel(abc.ABC):
         if not cls.description:
             cls.description = f"the aerodynamic model {cls.name}"
         need = "loads" if cls.symbolic else "loads_numeric"
-        if getattr(cls, need) is getattr(AeroModel, need) and not getattr(
-                cls, "__abstractmethods__", None):
+        if getattr(cls, need) is getattr(AeroModel, need):
             raise TypeError(f"{cls.__name__}: a model with symbolic = {cls.symbolic} must "
                             f"implement {need}()")
 

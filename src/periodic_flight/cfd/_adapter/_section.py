@@ -627,21 +627,8 @@ class SectionCFD(AeroModel):
                      initial_flow=None) -> CoupledSection:
         """The section flow advanced step by step with the body (:class:`CoupledSection`).
 
-        Parameters
-        ----------
-        wing : WingMotion
-            The right wing (SI); time 0 of its motion is time 0 of the flow.
-        body : (3,) array_like
-            u, w (m/s), q (rad/s) at ``t0``.
-        t0 : float
-            Start time (s).
-        initial_flow : FlowState, optional
-            A :meth:`periodic_flow` state (whole wingbeats from ``t0``); default from rest.
-
-        Returns
-        -------
-        CoupledSection
-            A :class:`periodic_flight.aero.CoupledFlow`.
+        The coupled-flow ability of :meth:`periodic_flight.aero.AeroModel.coupled_flow` (its
+        arguments), started from rest or from a :meth:`periodic_flow` state.
         """
         return CoupledSection(self, wing, body, t0=t0, initial_flow=initial_flow)
 

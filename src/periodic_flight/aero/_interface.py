@@ -61,6 +61,15 @@ over the step, b(t) = bₖ + ḃₖ (t − tₖ)) or zero (held); the flow choos
 ``flow.time`` = tₖ₊₁; ``flow.loads()`` = Lₖ₊₁; the body goes from tₖ to tₖ₊₁ by RK4 with the
 loads linear between Lₖ and Lₖ₊₁. All SI: times in s, (u, w, q) in m/s, m/s, rad/s, rates in
 m/s², m/s², rad/s², loads (X_A, Z_A, M_A) in N, N, N m for both wings.
+
+What the flight pipeline calls, for a numeric model (``samples`` and the executor are those of
+``periodic_flight.flight.NumericOptions``): the trim (defect correction) one
+``loads_numeric`` per iteration on the orbit's ``samples`` uniform times in [0, T); the LTP
+model one ``tabulate`` on those samples and one ``loads_many`` of 2 runs per kinematic input;
+the averaged model one ``loads_many`` of 1 + 6 + 8 held-body runs at Gauss nodes (not uniform
+in time); the disturbance cases one ``periodic_flow`` of the orbit run, then one
+``coupled_flow`` per simulation (the reference orbit and each case). A model is known to
+``analyze(aero=...)`` and ``--aero`` by one line of ``periodic_flight.flight.AERO_MODELS``.
 """
 
 from __future__ import annotations

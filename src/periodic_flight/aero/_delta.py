@@ -10,7 +10,9 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 
-__all__ = ["VARIABLES", "check_delta"]
+import numpy as np
+
+__all__ = ["VARIABLES", "check_delta", "delta_vector"]
 
 #: The body-motion variables of the ±Δ runs, in this order everywhere.
 VARIABLES = ("u", "w", "q")
@@ -87,3 +89,15 @@ def check_delta(delta, variables=VARIABLES, *, name: str = "delta") -> dict[str,
                 f"(plus, minus)")
         out[var] = step
     return out
+
+
+def delta_vector(delta, *, name: str = "delta") -> np.ndarray:
+    """The steps (Δu, Δw, Δq) as a (3,) array, checked by :func:`check_delta`.
+
+    Examples
+    --------
+    >>> delta_vector(0.01).tolist(), delta_vector({"u": 1, "w": 2, "q": 3}).tolist()
+    ([0.01, 0.01, 0.01], [1.0, 2.0, 3.0])
+    """
+    steps = check_delta(delta, name=name)
+    return np.array([steps[v] for v in VARIABLES])

@@ -1,8 +1,8 @@
-"""Insects as data: TOML files of the wing, body and kinematic data, validated.
+"""Insects as data: the TOML files of the tables of flight-model §7, validated.
 
 Every quantity in a file is a table ``{ value, unit, source }``. Values are converted to SI on
-loading; the documented **[choice]** entries (wing centre of mass, pitch-axis position,
-planform, inertia axes and sign convention, hinge lateral offset; flight-model §7) are named
+loading; the documented **[choice]** entries of flight-model §7 (wing centre of mass,
+pitch-axis position, planform, inertia axes and sign convention, hinge lateral offset) are named
 fields like the measured data, never constants in code.
 
 A file must say ``schema = 1`` (the format version) and may hold only the keys of the format:

@@ -3,7 +3,7 @@ r"""The vortex-lattice flight adapter: :class:`VortexLattice` implements ``aero.
 For a T-periodic body motion x(t) it builds the lattice of the insect's own planform (the beta
 chord distribution, the pitch axis x̂₀ c from the leading edge on the wing's x axis), samples
 the wing's rotation and angular velocity relative to the body at the step times
-(:func:`periodic_flight.cfd._section_motion.wing_frames`), runs the flow wingbeat after
+(:func:`periodic_flight.cfd._adapter._section_motion.wing_frames`), runs the flow wingbeat after
 wingbeat until the loads repeat (:func:`run_wingbeats`) and returns the last cycle's loads at
 the requested times (periodic linear interpolation between steps). Numeric path only.
 """
@@ -16,9 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...aero import AeroModel, WingMotion
-from .._cache import RunCache
-from .._section import periodic_samples, plot_loads
-from .._section_motion import wing_frames
+from .._adapter._cache import RunCache
+from .._adapter._section import periodic_samples, plot_loads
+from .._adapter._section_motion import wing_frames
 from ._lattice import Lattice, planform_lattice
 from ._periodic import not_periodic, run_wingbeats
 from ._solver import VLMProblem
@@ -71,12 +71,20 @@ class WingbeatLoads:
         return (f"WingbeatLoads({self.phase.size} steps, mean X_A={x:.4g} N, Z_A={z:.4g} N, "
                 f"M_A={m:.4g} N m, {self.cycles} cycles, change {last:.3g})")
 
-    def plot(self, axes=None):
-        """X_A, Z_A and M_A against phase; return the two axes (forces, moment)."""
-        axes = plot_loads(self.phase, self.loads, axes)
-        axes[0].set_title(f"vortex lattice, cycle {self.cycles}, change "
-                          f"{self.changes[-1] if self.changes.size else math.nan:.2g}")
-        return axes
+    def plot(self, *, fig=None):
+        """X_A, Z_A and M_A against phase.
+
+        Returns
+        -------
+        control.ControlPlot
+            ``axes`` (2, 1): forces, moment.
+        """
+        import control
+
+        fig, grid, lines, legend = plot_loads(self.phase, self.loads, fig=fig)
+        grid[0, 0].set_title(f"vortex lattice, cycle {self.cycles}, change "
+                             f"{self.changes[-1] if self.changes.size else math.nan:.2g}")
+        return control.ControlPlot(lines, grid, fig, legend)
 
 
 @dataclass(frozen=True, eq=False)

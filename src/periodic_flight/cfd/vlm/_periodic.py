@@ -11,7 +11,7 @@ of both wings in body axes about the body's centre of mass,
 
 (the left wing is the mirror image of the right one), for every step of every cycle. Cycle k
 is compared with cycle k − 1 on the 256 phases of the section solver's test
-(:func:`periodic_flight.cfd._periodic_run.cycle_change`, force X + iZ and moment M, relative
+(:func:`periodic_flight.cfd._adapter._periodic_run.cycle_change`, force X + iZ and moment M, relative
 rms changes); a run stops at the first cycle with a change below ``cycle_tol`` (or after
 ``cycles``). Runs are cached on disk by the content of their inputs (:class:`RunCache`).
 """
@@ -22,8 +22,8 @@ import math
 
 import numpy as np
 
-from .._cache import RunCache, run_key
-from .._periodic_run import _Cycle, _progress_bar, cycle_change
+from .._adapter._cache import RunCache, run_key
+from .._adapter._periodic_run import _Cycle, _progress_bar, cycle_change
 from ._frames import FrameHistory, body_wing_frames
 from ._run import simulate
 from ._solver import VLMError, VLMProblem, VLMState

@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._errors import CFDError
+from .._solver._errors import CFDError
 from ._biot_savart import induced_velocity, velocity_matrix
 from ._frames import MIRROR, Frames
 from ._lattice import Lattice

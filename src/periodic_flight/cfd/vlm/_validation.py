@@ -39,7 +39,7 @@ __all__ = ["CASES"]
 
 
 def _check(*args, **kw):
-    from .._validate import Check  # the section solver's result types, shared
+    from .._solver._validate import Check  # the section solver's result types, shared
 
     return Check(*args, **kw)
 

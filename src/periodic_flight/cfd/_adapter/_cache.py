@@ -33,8 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._motion import FrameState
-from ._stepping import FlowState
+from .._solver._motion import FrameState
+from .._solver._stepping import FlowState
 
 try:  # POSIX: the check of the stored cycles and the replacement under one lock
     import fcntl

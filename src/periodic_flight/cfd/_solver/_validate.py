@@ -1,4 +1,4 @@
-r"""Validation cases of the solver against published values (aerodynamics.md §2).
+r"""Validation cases of the solver against published values (aerodynamics §2).
 
 * ``cylinder-re40`` (steady): C_D in 1.50–1.62, recirculation length L/D in 2.1–2.35;
 * ``cylinder-re100`` (shedding): St in 0.160–0.168, mean C_D in 1.30–1.40, lift amplitude C_L′
@@ -311,11 +311,6 @@ _CASE_FUNCS: dict[str, Callable] = {
     "convergence": convergence,
 }
 
-from .vlm._validation import CASES as _VLM_CASES  # noqa: E402  (3D vortex-lattice cases)
-
-_CASE_FUNCS.update(_VLM_CASES)
-CASES = (*CASES, *_VLM_CASES)
-
 
 # -- figures ----------------------------------------------------------------------------------
 def _vorticity_axes(ax, res: FlowResult, extent):
@@ -383,7 +378,8 @@ def _figure(case: str, values: dict, results, path: str) -> str:
     return path
 
 
-def validate(case: str, *, json: str | None = None, figure: str | None = None, verbose=True):
+def validate(case: str, *, json: str | None = None, figure: str | None = None, verbose=True,
+             cases=None):
     """Run a validation case of the CFD solver on its default grid.
 
     Parameters
@@ -397,6 +393,9 @@ def validate(case: str, *, json: str | None = None, figure: str | None = None, v
         Path of the PNG figure (for ``'all'``: a directory; one ``<case>.png`` each).
     verbose : bool
         Print the table of each case.
+    cases : mapping, optional
+        Case name → function returning ``(values, checks, results)``; default the 2D section
+        cases (:func:`periodic_flight.cfd.validate` passes the vortex-lattice cases too).
 
     Returns
     -------
@@ -404,23 +403,24 @@ def validate(case: str, *, json: str | None = None, figure: str | None = None, v
 
     Notes
     -----
-    Accepted ranges (aerodynamics.md §2): cylinder Re 40 C_D 1.50–1.62, L/D 2.1–2.35;
+    Accepted ranges (aerodynamics §2): cylinder Re 40 C_D 1.50–1.62, L/D 2.1–2.35;
     cylinder Re 100 St 0.160–0.168, mean C_D 1.30–1.40, C_L′ 0.30–0.36; thin ellipse at
     Re 100, α = 15°–75°: C_L, C_D over chords 2–5 within 25 % of 1.2 sin 2α and 1.4 − cos 2α;
     hovering stroke: cycle-mean forces change < 2 % from the default to a finer grid and step.
     """
+    funcs = _CASE_FUNCS if cases is None else cases
     if case == "all":
         out = []
-        for name in CASES:
+        for name in funcs:
             fig = None if figure is None else os.path.join(figure, f"{name}.png")
-            out.append(validate(name, figure=fig, verbose=verbose))
+            out.append(validate(name, figure=fig, verbose=verbose, cases=funcs))
         if json is not None:
             _write_json(json, {r.case: dict(r.values, passed=r.passed) for r in out})
         return out
-    if case not in _CASE_FUNCS:
-        raise ValueError(f"unknown case {case!r}; choose from {', '.join(CASES)} or 'all'")
+    if case not in funcs:
+        raise ValueError(f"unknown case {case!r}; choose from {', '.join(funcs)} or 'all'")
     start = time.perf_counter()
-    values, checks, results = _CASE_FUNCS[case]()
+    values, checks, results = funcs[case]()
     elapsed = time.perf_counter() - start
     values = dict(values, elapsed_s=elapsed)
     fig_path = None if figure is None else _figure(case, values, results, figure)

@@ -14,8 +14,8 @@ from periodic_flight.aero import (
     QuasiSteady,
     Tabulated,
     WingMotion,
-    check_delta,
     check_loads,
+    delta_vector,
 )
 
 K = np.array([[-0.3, 0.1, 0.02], [0.05, -0.4, 0.01], [0.002, -0.01, -0.003]])
@@ -88,10 +88,10 @@ def test_default_tabulate_is_exact_on_a_linear_model():
 
 
 def test_checks_name_the_fix():
-    assert check_delta([1, 2, 3]).tolist() == [1.0, 2.0, 3.0]
+    assert delta_vector([1, 2, 3]).tolist() == [1.0, 2.0, 3.0]
     for bad in (0.0, -1.0, [1, 2], {"u": 1.0}, "x"):
         with pytest.raises(ValueError, match="delta"):
-            check_delta(bad)
+            delta_vector(bad)
     with pytest.raises(ValueError, match="mine returned loads of shape"):
         check_loads(np.zeros((3, 2)), 3, "mine")
     with pytest.raises(ValueError, match="non-finite"):

@@ -83,8 +83,8 @@ import casadi as ca
 import numpy as np
 
 from .._memo import memo, state_without_memo
-from ._planform import BetaPlanform
 from ._delta import delta_vector
+from ._planform import BetaPlanform
 from ._table_files import _finite_positive
 from ._tabulated import read_runs
 

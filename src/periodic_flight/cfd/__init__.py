@@ -57,8 +57,8 @@ from ._solver._simulate import stepper as stepper
 from ._solver._stepping import FlowState as FlowState
 from ._solver._stepping import initial_state as initial_state
 from ._solver._stepping import make_step as make_step
-from ._validation import CASES as CASES
 from ._solver._validate import ValidationResult as ValidationResult
+from ._validation import CASES as CASES
 from ._validation import validate as validate
 from .vlm import VLMError as VLMError
 from .vlm import VortexLattice as VortexLattice

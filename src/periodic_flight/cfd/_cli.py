@@ -32,7 +32,8 @@ def register(subparsers) -> None:
     """Add the ``cfd`` command and its sub-commands to ``subparsers``."""
     from ._validation import CASES
 
-    cfd = subparsers.add_parser("cfd", help="compact flow solvers: 2D Navier-Stokes section, 3D vortex lattice")
+    cfd = subparsers.add_parser(
+        "cfd", help="compact flow solvers: 2D Navier-Stokes section, 3D vortex lattice")
     sub = cfd.add_subparsers(dest="cfd_command", metavar="SUBCOMMAND")
     val = sub.add_parser(
         "validate",

@@ -8,7 +8,7 @@ import pytest
 import periodic_flight.flight as fl
 from periodic_flight.aero import QuasiSteady
 from periodic_flight.cfd import VLMError, VortexLattice
-from periodic_flight.cfd._section_motion import wing_frames
+from periodic_flight.cfd._adapter._section_motion import wing_frames
 from periodic_flight.cfd.vlm._hover_case import hover_wing
 from periodic_flight.cfd.vlm._periodic import run_wingbeats
 

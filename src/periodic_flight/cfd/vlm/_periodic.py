@@ -11,8 +11,8 @@ of both wings in body axes about the body's centre of mass,
 
 (the left wing is the mirror image of the right one), for every step of every cycle. Cycle k
 is compared with cycle k − 1 on the 256 phases of the section solver's test
-(:func:`periodic_flight.cfd._adapter._periodic_run.cycle_change`, force X + iZ and moment M, relative
-rms changes); a run stops at the first cycle with a change below ``cycle_tol`` (or after
+(:func:`periodic_flight.cfd._adapter._periodic_run.cycle_change`, force X + iZ and moment M,
+relative rms changes); a run stops at the first cycle with a change below ``cycle_tol`` (or after
 ``cycles``). Runs are cached on disk by the content of their inputs (:class:`RunCache`).
 """
 

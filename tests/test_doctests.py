@@ -1,7 +1,4 @@
-"""The numpydoc Examples of every package run and give what they print.
-
-(:mod:`periodic_flight.ltp` has its own, ``tests/ltp/test_doctests.py``.)
-"""
+"""The numpydoc Examples of every package run and give what they print."""
 
 import doctest
 import importlib
@@ -12,9 +9,10 @@ import pytest
 
 import periodic_flight
 
-PACKAGES = ("shooting", "aero", "cfd", "flight")
+PACKAGES = ("ltp", "shooting", "aero", "cfd", "flight")
 MODULES = ["periodic_flight", "periodic_flight._memo", "periodic_flight._frozen",
            "periodic_flight._quadrature"] + [
+    # import_module: the attribute ``periodic_flight.ltp`` is the factory of the same name
     m.name for p in PACKAGES for m in pkgutil.walk_packages(
         importlib.import_module(f"periodic_flight.{p}").__path__, f"periodic_flight.{p}.")]
 

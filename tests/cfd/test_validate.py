@@ -4,6 +4,7 @@ import pytest
 
 import periodic_flight.cfd as cfd
 from periodic_flight.cfd._solver import _validate
+from periodic_flight.cfd.vlm import _validation as vlm_validation
 from periodic_flight.cli import main
 
 
@@ -106,6 +107,8 @@ def test_all_cases_write_one_json(tmp_path, monkeypatch):
     }
     for name, func in tiny.items():
         monkeypatch.setitem(_validate._CASE_FUNCS, name, func)
+    for name in vlm_validation.CASES:  # the vortex-lattice cases: numbers only, no figure
+        monkeypatch.setitem(vlm_validation.CASES, name, lambda: ({"value": 1.0}, (), None))
     out = tmp_path / "all.json"
     results = cfd.validate("all", json=str(out), verbose=False)
     data = json.loads(out.read_text())

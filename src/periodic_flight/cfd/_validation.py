@@ -13,10 +13,8 @@ from .vlm._validation import CASES as _VLM_CASES
 
 __all__ = ["CASES", "validate"]
 
-_FUNCS = {**_SECTION_CASES, **_VLM_CASES}
-
 #: Names of every validation case: the 2D section solver's, then the vortex lattice's.
-CASES = tuple(_FUNCS)
+CASES = tuple(_SECTION_CASES) + tuple(_VLM_CASES)
 
 
 def validate(case: str, *, json: str | None = None, figure: str | None = None, verbose=True):
@@ -43,4 +41,6 @@ def validate(case: str, *, json: str | None = None, figure: str | None = None, v
     :func:`periodic_flight.cfd._solver._validate.validate`); the vortex-lattice cases as in
     aerodynamics §2b and ``docs/vortex-lattice.rst``.
     """
-    return _validate(case, json=json, figure=figure, verbose=verbose, cases=_FUNCS)
+    # merged at call time: both lists are the solvers' own (mutable, e.g. in tests) mappings
+    funcs = {**_SECTION_CASES, **_VLM_CASES}
+    return _validate(case, json=json, figure=figure, verbose=verbose, cases=funcs)

@@ -29,3 +29,9 @@ from ._solver import VLMProblem as VLMProblem
 from ._solver import VLMState as VLMState
 from ._solver import initial_state as initial_state
 from ._solver import make_step as make_step
+
+__all__ = ["FrameHistory", "Frames", "Lattice", "VLMError", "VLMProblem", "VLMRun", "VLMState",
+           "VortexLattice", "WingbeatLoads", "body_wing_frames", "elliptic_lattice",
+           "induced_velocity", "induced_velocity_numpy", "initial_state", "make_step",
+           "mirror_frames", "planform_lattice", "rectangular_lattice", "revolving",
+           "run_wingbeats", "simulate", "translation"]

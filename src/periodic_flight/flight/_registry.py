@@ -17,6 +17,7 @@ __all__ = ["AERO_MODELS", "aero_model"]
 AERO_MODELS = MappingProxyType({
     "quasi-steady": "periodic_flight.aero:QuasiSteady",
     "cfd": "periodic_flight.cfd:SectionCFD",
+    "vortex-lattice": "periodic_flight.cfd:VortexLattice",
 })
 
 

@@ -5,7 +5,11 @@ chord distribution, the pitch axis x̂₀ c from the leading edge on the wing's 
 the wing's rotation and angular velocity relative to the body at the step times
 (:func:`periodic_flight.cfd._adapter._section_motion.wing_frames`), runs the flow wingbeat after
 wingbeat until the loads repeat (:func:`run_wingbeats`) and returns the last cycle's loads at
-the requested times (periodic linear interpolation between steps). Numeric path only.
+the requested times (periodic linear interpolation between steps). Numeric path only, with
+flow memory (``memory = True``): several runs at once (``loads_many``, ``tabulate``: restarted
+from one periodic flow, in parallel, ``_batch``), the periodic flow of a run
+(``periodic_flow``) and the flow stepped with the body (``coupled_flow``, ``_coupled``) for
+the simulations of flight-model §12.
 """
 
 from __future__ import annotations
@@ -15,17 +19,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...aero import AeroModel, WingMotion
+from ...aero import AeroModel, Tabulated, WingMotion
 from .._adapter._cache import RunCache
 from .._adapter._section import periodic_samples, plot_loads
 from .._adapter._section_motion import wing_frames
+from ._batch import LatticeRun, run_batch
+from ._coupled import CoupledLattice
 from ._lattice import Lattice, planform_lattice
-from ._periodic import not_periodic, run_wingbeats
-from ._solver import VLMProblem
+from ._periodic import not_periodic
+from ._solver import VLMProblem, VLMState
 
-__all__ = ["VortexLattice", "WingbeatLoads"]
+__all__ = ["RESTART_TOL", "VortexLattice", "WingbeatLoads"]
 
 _DEFAULT = "default"
+
+#: Cycle-to-cycle change below which a run restarted from a periodic flow (the ±Δ and
+#: kinematic-step runs, whose loads are differenced) is periodic; Δ = 0.01 in flight-model §5
+#: units changes the loads by about 0.5 %, so this leaves the differences good to ~0.2 %.
+RESTART_TOL = 1e-5
 
 
 @dataclass(frozen=True)
@@ -219,13 +230,7 @@ class VortexLattice(AeroModel):
             Not periodic within ``max_cycles`` (with the changes), or the flow blew up.
         """
         n = self.steps_per_cycle
-        t = np.atleast_1d(np.asarray(t, dtype=float))
-        body = periodic_samples(wing.period, t, x, n)
-        body = np.roll(body, -1, axis=0)  # step k ends at phase (k + 1)/n
-        rot, om = self.wing_samples(wing)
-        out = run_wingbeats(self.problem(wing), rot, om, wing.hinge, wing.period, body,
-                            cycles=self.max_cycles, cycle_tol=self.cycle_tol,
-                            cache_dir=self.cache_dir, progress=self.progress)
+        out = self._run_from_rest(wing, t, x)
         changes = out["changes"]
         if not (changes.size and changes[-1] < self.cycle_tol):
             raise not_periodic(changes, self.cycle_tol, out["cycles"] * wing.period)
@@ -241,6 +246,107 @@ class VortexLattice(AeroModel):
         """
         t = np.atleast_1d(np.asarray(t, dtype=float))
         return self.wingbeat_loads(wing, t, x).at(t / wing.period)
+
+    # -- the abilities of a numeric model with flow memory (aero.AeroModel) -----------------
+    name = "vortex-lattice"
+    description = ("the 3D unsteady vortex lattice of both wings (aerodynamics §2b): inviscid "
+                   "(no skin friction, no vortex bursting), no body flow, flat rigid wings, "
+                   "trailing-edge wake with a prescribed far wake; 4 × 8 panels lift about "
+                   "5 % more than the converged lattice")
+    memory = True
+
+    def lattice_run(self, wing: WingMotion, t, x) -> LatticeRun:
+        """The run of the periodic body motion ``x(t)`` as arrays (:class:`LatticeRun`)."""
+        n = self.steps_per_cycle
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        body = periodic_samples(wing.period, t, x, n)
+        body = np.roll(body, -1, axis=0)  # step k ends at phase (k + 1)/n
+        rot, om = self.wing_samples(wing)
+        return LatticeRun(self.problem(wing), rot, om, np.asarray(wing.hinge, dtype=float),
+                          float(wing.period), body)
+
+    def _run_from_rest(self, wing: WingMotion, t, x) -> dict:
+        return self.lattice_run(wing, t, x).from_rest(
+            cycles=self.max_cycles, cycle_tol=self.cycle_tol, cache_dir=self.cache_dir,
+            progress=self.progress)
+
+    def loads_many(self, calls, *, executor=None) -> list[np.ndarray]:
+        """:meth:`loads_numeric` of several cases; those of one wing restarted from one flow.
+
+        Parameters
+        ----------
+        calls : sequence of tuples
+            ``(wing, t, x)`` or ``(wing, t, x, xdot)`` as :meth:`loads_numeric` takes them
+            (``xdot`` is not used).
+        executor : optional
+            Anything with ``submit(fn, *args) -> future`` (e.g. a
+            :class:`~concurrent.futures.ProcessPoolExecutor`, or
+            ``dask.distributed.Client(...).get_executor()``); default a process pool over the
+            cores. Tasks carry arrays (:class:`LatticeRun`), never the wings' closures.
+
+        Returns
+        -------
+        list of (n, 3) ndarray
+            X_A, Z_A, M_A (SI) of each call at its times.
+
+        Notes
+        -----
+        The calls of one lattice, period and hinge are differences of each other in the
+        pipeline (±Δ runs, kinematic steps): the first is run from rest until its change is
+        below ``cycle_tol``, then every one of them (the first too) continues from that
+        periodic flow until its change is below :data:`RESTART_TOL`, in parallel
+        (``cfd.vlm._batch``); each run is cached (a repeated call reads them all, an
+        interrupted one resumes).
+        """
+        calls = list(calls)
+        runs = [self.lattice_run(*call[:3]) for call in calls]
+        out = run_batch(runs, cycles=self.max_cycles, cycle_tol=self.cycle_tol,
+                        restart_tol=RESTART_TOL, cache_dir=self.cache_dir, executor=executor,
+                        progress=self.progress)
+        n = self.steps_per_cycle
+        return [WingbeatLoads(phase=np.arange(1, n + 1) / n, loads=r["loads"],
+                              cycles=r["cycles"], changes=r["changes"],
+                              cycle_means=r["loads"].mean(axis=0)[None]).at(
+                                  np.atleast_1d(np.asarray(call[1], dtype=float))
+                                  / call[0].period)
+                for call, r in zip(calls, out)]
+
+    def tabulate(self, wing: WingMotion, phase, orbit, delta, *, xdot=None,
+                 executor=None) -> Tabulated:
+        r"""Orbit loads and ±Δ derivatives, the ±Δ runs restarted from the orbit's flow.
+
+        As :meth:`periodic_flight.aero.AeroModel.tabulate` (its arguments and result): the
+        orbit x₀(t) and x₀(t) ± Δ_j e_j, j in (u, w, q), through :meth:`loads_many`, so the
+        orbit is run from rest until periodic (``cycle_tol``) and the six ±Δ runs (and the
+        orbit itself) continue from its periodic flow until their change is below
+        :data:`RESTART_TOL`; ``∂L_i/∂x_j = (L_i⁺ − L_i⁻)/(2Δ_j)`` (flight-model §9).
+        """
+        return super().tabulate(wing, phase, orbit, delta, xdot=xdot, executor=executor)
+
+    def periodic_flow(self, wing: WingMotion, t, x) -> VLMState:
+        """The flow at the end of the periodic run of ``x(t)`` (that of :meth:`loads_numeric`).
+
+        Returns
+        -------
+        VLMState
+            At a whole number of wingbeats (a cache hit after :meth:`loads_numeric`).
+        """
+        out = self._run_from_rest(wing, t, x)
+        changes = out["changes"]
+        if not (changes.size and changes[-1] < self.cycle_tol):
+            raise not_periodic(changes, self.cycle_tol, out["cycles"] * wing.period)
+        return out["state"]
+
+    def coupled_flow(self, wing: WingMotion, body, *, t0: float = 0.0,
+                     initial_flow=None) -> CoupledLattice:
+        """The lattice flow stepped with the body (:class:`CoupledLattice`, aero.CoupledFlow).
+
+        Arguments as :meth:`periodic_flight.aero.AeroModel.coupled_flow`; steps of
+        T/``steps_per_cycle`` on the periodic runs' step times.
+        """
+        rot, om = self.wing_samples(wing)
+        return CoupledLattice(self.problem(wing), rot, om, wing.hinge, wing.period, body,
+                              t0=t0, initial_flow=initial_flow)
 
     def __repr__(self) -> str:
         le = "LE+TE" if self.leading_edge else "TE"

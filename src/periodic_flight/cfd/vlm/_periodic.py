@@ -13,7 +13,9 @@ of both wings in body axes about the body's centre of mass,
 is compared with cycle k − 1 on the 256 phases of the section solver's test
 (:func:`periodic_flight.cfd._adapter._periodic_run.cycle_change`, force X + iZ and moment M,
 relative rms changes); a run stops at the first cycle with a change below ``cycle_tol`` (or after
-``cycles``). Runs are cached on disk by the content of their inputs (:class:`RunCache`).
+``cycles``). Runs are cached on disk by the content of their inputs (:class:`RunCache`), with
+the flow at the end (``_state_arrays``) so that runs restarted from it (``_restart``) and
+coupled simulations need not repeat it.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from .._adapter._periodic_run import _Cycle, _progress_bar, cycle_change
 from ._frames import FrameHistory, body_wing_frames
 from ._run import simulate
 from ._solver import VLMError, VLMProblem, VLMState
+from ._state_arrays import state_from_arrays, state_to_arrays
 
 __all__ = ["VLM_VERSION", "run_wingbeats"]
 
@@ -96,7 +99,8 @@ def run_wingbeats(problem: VLMProblem, wing_rotation, wing_omega, hinge, period:
     dict
         ``loads`` (cycles run, n, 3): X_A, Z_A (N), M_A (N m) in body axes about the centre of
         mass at the end of each step (phases (k + 1)/n); ``changes`` (cycles run − 1,);
-        ``cycles`` (int); ``state`` (:class:`VLMState` at the end, None from the cache).
+        ``cycles`` (int); ``state`` (:class:`VLMState` at the end, kept in the cache entry);
+        ``key`` (the run's cache key).
 
     Raises
     ------
@@ -128,7 +132,7 @@ def run_wingbeats(problem: VLMProblem, wing_rotation, wing_omega, hinge, period:
         if entry is not None:
             done = _from_cache(entry, cycle_tol)
             if done is not None:
-                return done
+                return {**done, "key": key}
     bar = _progress_bar(progress, steps, 0, label)
     state: VLMState | None = None
     loads = []
@@ -148,9 +152,10 @@ def run_wingbeats(problem: VLMProblem, wing_rotation, wing_omega, hinge, period:
         if bar is not None:
             bar.close()
     out = {"loads": np.array(loads), "changes": cycle_changes(np.array(loads)),
-           "cycles": len(loads), "state": state}
+           "cycles": len(loads), "state": state, "key": key}
     if cache is not None:
-        cache.store(key, {"loads": out["loads"], "changes": out["changes"]})
+        cache.store(key, {"loads": out["loads"], "changes": out["changes"],
+                          **state_to_arrays(state)})
     return out
 
 
@@ -161,7 +166,13 @@ def _from_cache(entry, cycle_tol):
         return None
     if cycle_tol is not None and not (changes.size and changes[-1] < cycle_tol):
         return None  # the cached run did not converge: rerun (perhaps with more cycles)
-    return {"loads": loads, "changes": changes, "cycles": loads.shape[0], "state": None}
+    try:
+        state = state_from_arrays(entry)
+    except ValueError:
+        state = None
+    if state is None:
+        return None  # written without the flow, or by another layout: rerun
+    return {"loads": loads, "changes": changes, "cycles": loads.shape[0], "state": state}
 
 
 def not_periodic(changes: np.ndarray, cycle_tol: float, time: float) -> VLMError:

@@ -22,6 +22,7 @@ each stage branches once, inside, on what the model declares:
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -33,6 +34,7 @@ from .._frozen import frozen_mapping
 from ..ltp import average
 from ._averaged import averaged_model
 from ._bode import bode_plot, bode_stage
+from ._compare import base_comparison
 from ._disturbance import case_letter, disturbance_responses
 from ._eom import FlightModel
 from ._insect import Insect, load_insect
@@ -98,6 +100,9 @@ class FlightAnalysis:
         Wall time of each stage.
     notes : tuple of str
         What was not run, or run differently, and why (repeated in the summary and report).
+    comparison : BaseComparison or None
+        A numeric model: the symbolic base model's hover and stability, and the numeric
+        model's lift on that hover (the report's comparison column); else None.
     """
 
     insect: object
@@ -113,6 +118,7 @@ class FlightAnalysis:
     timing_s: Mapping = field(repr=False)
     _bode: object = field(default=None, repr=False)
     notes: tuple = ()
+    comparison: object = field(default=None, repr=False)
 
     def __post_init__(self):
         object.__setattr__(self, "bode", frozen_mapping(self.bode))
@@ -172,7 +178,7 @@ class FlightAnalysis:
 
 def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
             disturbances=_CASES, bode: bool = True, options: NumericOptions | None = None,
-            progress=None) -> FlightAnalysis:
+            progress=None, compare: bool = True) -> FlightAnalysis:
     """Trim, linearise and analyse the hover of one insect (flight-model §8–§12).
 
     Parameters
@@ -200,6 +206,11 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
         defect correction's ``start`` ...).
     progress : callable, optional
         Called with a short message before each stage (e.g. ``print``).
+    compare : bool, default True
+        A numeric model: analyse the symbolic base model's hover too (trim, Floquet,
+        averaged model) and the numeric model's lift on it, for the report's comparison
+        column (:func:`base_comparison`). When the base model has only a nearest hover, its
+        angles seed the defect correction (``NumericOptions.start``, unless given).
 
     Returns
     -------
@@ -234,6 +245,20 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
     if not symbolic and nearest:
         notes.append("no nearest hover for numeric aerodynamic models: the defect-"
                      "correction trim raises TrimError if the hover does not exist")
+    comparison = None
+    if not symbolic and compare:
+        say(f"{data.name}: the base model's hover beside {name}'s")
+        comparison = base_comparison(model, options)
+        seed = comparison.trim.nearest
+        if hover is None and options.start is None and seed is not None and seed.change:
+            start = {k: comparison.trim.params[k] for k in comparison.trim.free}
+            options = dataclasses.replace(options, start=start)
+            notes.append(f"the base model ({comparison.aero}) has no hover with the measured "
+                         "kinematics; the defect correction started from a held-body run of "
+                         f"{name} at the angles of its nearest hover ("
+                         + ", ".join(f"{k} = {comparison.trim.params_deg[k]:.2f}°"
+                                     for k in start) + ")")
+        watch.lap("comparison")
     if hover is None:
         say(f"{data.name}: trim ({name}{'' if symbolic else ', by defect correction'})")
         hover = (nearest_hover(model) if symbolic and nearest
@@ -264,4 +289,4 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
     return FlightAnalysis(insect=data, aero=name, model=model, trim=hover, sys=sys,
                           averaged=avg, cycle_mean=cmean, stability=stab,
                           disturbances=responses, bode=bode_info, timing_s=watch.timing(),
-                          notes=tuple(notes), _bode=bode_data)
+                          notes=tuple(notes), _bode=bode_data, comparison=comparison)

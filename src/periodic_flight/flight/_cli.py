@@ -58,6 +58,8 @@ def _analyze(args: argparse.Namespace) -> int:
     cases = tuple(c for c in args.cases.split(",") if c) if args.cases else ()
     options = ({"cycle_tol": args.cfd_cycle_tol, "max_cycles": args.cfd_max_cycles}
                if args.aero == "cfd" else {})
+    if args.aero == "vortex-lattice" and not args.quiet:
+        options = {"progress": True}  # tqdm bars over the runs and the steps
     try:
         aero = aero_model(args.aero, **options)
     except ValueError as exc:
@@ -116,8 +118,9 @@ def register(subparsers) -> None:
     a.add_argument("insect", help="a built-in insect (see 'periodic-flight insects') or a "
                                   "TOML file")
     a.add_argument("--aero", default="quasi-steady", choices=list(AERO_MODELS),
-                   help="aerodynamic model: quasi-steady (default) or cfd (2D Navier-Stokes "
-                        "of the r2 section, strip similarity; minutes, cached)")
+                   help="aerodynamic model: quasi-steady (default), cfd (2D Navier-Stokes "
+                        "of the r2 section, strip similarity; minutes, cached) or "
+                        "vortex-lattice (3D unsteady vortex lattice; minutes, cached)")
     a.add_argument("--cfd-cycle-tol", type=float, default=0.005,
                    help="with --aero cfd: a run is periodic when the cycle-to-cycle change of "
                         "its loads is below this (default 0.005)")

@@ -29,6 +29,10 @@ __all__ = ["paper_results", "report", "summary", "write"]
 #: Names of the three linear predictions (as in the stability and disturbance results).
 _LTP, _AVG, _CMEAN = LABELS["floquet"], LABELS["averaged"], LABELS["cycle_mean"]
 
+#: Our 2D section-CFD estimate of the hover angle of attack with the body held (symmetric
+#: α_d = α_u, lift balance only; ``docs/cfd-flight.rst``): (α in degrees, standard error).
+_HELD_BODY_2D = {"dronefly": (32.6, 0.6)}
+
 
 def paper_results(insect: str) -> dict:
     """Published results of Wu & Sun (2012) for a built-in insect ({} if none).
@@ -268,6 +272,8 @@ def report(an) -> str:
             L.append(f"| {name} | {g['max_abs_db']:.2f} | {g['at_omega']:.3g} | "
                      f"{g['max_sideband_over_peak_fundamental_db']:.1f} |")
         L.append("")
+    if an.comparison is not None:
+        L += _comparison(an, paper, pap_f, pap_a, ours_f, ours_a)
     # ---- gaps
     L += ["## Gaps to the paper and their reasons", ""]
     L += _gaps(an, paper, pap_f, ours_f)
@@ -303,6 +309,51 @@ def _gaps(an, paper, pap_f, ours_f) -> list:
                    "Floquet pair 0.199 ± 0.562i is not reproduced by its own printed monodromy "
                    "matrix (0.199 ± 0.478i, flight-model §10), so compare real parts.")
     return out
+
+
+def _comparison(an, paper, pap_f, pap_a, ours_f, ours_a) -> list:
+    """The numeric model beside its symbolic base model, the paper and our 2D estimate."""
+    c = an.comparison
+    base_f = _by_mode(c.stability.modes["floquet"])
+    base_a = _by_mode(c.stability.modes["averaged"])
+    held = _HELD_BODY_2D.get(an.insect.name)
+    head = f"| | {an.aero} (ours) | {c.aero} (ours) | paper (3D Navier–Stokes) |"
+    rule = "|---|---|---|---|"
+    if held is not None:
+        head += " 2D section CFD, held body |"
+        rule += "---|"
+    L = [f"## {an.aero} beside {c.aero} and the paper", "", head, rule]
+    pt = paper.get("trim", {})
+    for key, label in (("alpha_d", "α_d"), ("alpha_u", "α_u"), ("phi_bar", "φ̄")):
+        row = (f"| {label} | {an.trim.params_deg[key]:.2f}° | "
+               f"{c.trim.params_deg[key]:.2f}° | {_opt(pt.get(key + '_deg'), '°')} |")
+        if held is not None:
+            row += (f" {held[0]:.1f}° ± {held[1]:.1f}° (α_d = α_u) |" if key != "phi_bar"
+                    else " – |")
+        L.append(row)
+    for kind in ("oscillatory", "fast subsidence", "slow subsidence"):
+        for what, ours, base, pap in (("Floquet", ours_f, base_f, pap_f),
+                                      ("averaged (§11)", ours_a, base_a, pap_a)):
+            row = (f"| {kind}, {what} | {_root_or(ours.get(kind))} | "
+                   f"{_root_or(base.get(kind))} | {_root_or(pap.get(kind))} |")
+            L.append(row + (" – |" if held is not None else ""))
+    lam = c.lift_ratio
+    p = c.trim.params_deg
+    more = "more" if lam > 1 else "less"
+    n = c.trim.nearest
+    which = n.describe() if n is not None and n.change else "standard trim"
+    L += ["", f"On the {c.aero} hover ({which}; "
+          f"α_d = {p['alpha_d']:.2f}°, α_u = {p['alpha_u']:.2f}°, φ̄ = {p['phi_bar']:.2f}°) "
+          f"the {an.aero} model's cycle-mean vertical force is {lam:.3f} times the weight: "
+          f"at the same kinematics it lifts {abs(100 * (lam - 1)):.0f} % {more} than "
+          f"{c.aero}, so its hover needs {'smaller' if lam > 1 else 'larger'} angles of "
+          "attack. Neither model was tuned to the paper; the gaps below are those of the "
+          "models as they are."]
+    if held is not None:
+        L += ["", f"The 2D section CFD estimate (α ≈ {held[0]:.1f}° ± {held[1]:.1f}°) is a "
+              "lift balance with the body held and symmetric angles (not a trim), from phase "
+              "averages of a 2D flow that does not repeat (docs/cfd-flight.rst)."]
+    return L + [""]
 
 
 def _opt(v, unit="") -> str:

@@ -91,7 +91,7 @@ def test_results_are_read_only(analysis):
 
 def test_unknown_aero_model():
     with pytest.raises(ValueError, match="aero="):
-        analyze("dronefly", aero="vortex-lattice")
+        analyze("dronefly", aero="no-such-model")
 
 
 def test_numeric_models_go_the_numeric_route(analysis, dronefly_model, dronefly_hover,
@@ -128,7 +128,7 @@ def test_numeric_models_go_the_numeric_route(analysis, dronefly_model, dronefly_
     monkeypatch.setattr(pipeline, "disturbance_responses", fake_disturbances)
     model = dataclasses.replace(dronefly_model, aero=cfd)
     options = NumericOptions(samples=64)
-    an = analyze(model, bode=False, options=options)
+    an = analyze(model, bode=False, options=options, compare=False)
     assert seen["model"].aero is cfd and seen["options"] is options
     assert tuple(seen["disturbances"]) == ("a", "b", "c", "d")
     # named as on the command line, and what it cannot do is said, not dropped silently

@@ -29,7 +29,7 @@ def analysis(tmp_path_factory):
                           cycle_tol=1e9, max_cycles=2)
     model = FlightModel(insect, aero)
     return analyze(model, hover=hover, options=NumericOptions(samples=32), disturbances=("d",),
-                   bode=False, nearest=False)
+                   bode=False, nearest=False, compare=False)
 
 
 def test_every_stage_runs_on_the_section_flow(analysis):

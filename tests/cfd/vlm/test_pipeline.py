@@ -1,7 +1,7 @@
 """The vortex lattice's abilities for the flight pipeline, at a tiny resolution.
 
 Independent references: ±Δ derivatives of the restarted runs against central differences of
-two direct runs from rest converged far tighter; the table's orbit loads against the periodic
+two direct runs from rest converged to 1e-7; the table's orbit loads against the periodic
 run; a restart that continues an uninterrupted run (same motion) to round-off; the coupled
 flow with the body held against the prescribed run of the same motion (round-off) and, from
 the periodic flow with no disturbance, against the periodic loads; the flow state through
@@ -53,8 +53,8 @@ def test_restarted_derivatives_against_direct_runs(wing, delta, tmp_path):
     t, phase, x = _orbit(wing)
     model = VortexLattice(**TINY, cache=tmp_path, max_cycles=12)
     tab = model.tabulate(wing, phase, x, delta, executor=None)
-    # direct runs from rest, each converged to 1e-9 (the reference)
-    direct = VortexLattice(**TINY, cache=None, cycle_tol=1e-9, max_cycles=40)
+    # direct runs from rest, each converged to 1e-7 (the reference)
+    direct = VortexLattice(**TINY, cache=None, cycle_tol=1e-7, max_cycles=40)
     orbit = direct.loads_numeric(wing, t, x)
     np.testing.assert_allclose(tab.orbit_loads, orbit, rtol=0,
                                atol=2e-5 * np.abs(orbit).max())

@@ -31,7 +31,7 @@ from ._run import simulate
 from ._solver import VLMError, VLMProblem, VLMState
 from ._state_arrays import state_from_arrays, state_to_arrays
 
-__all__ = ["VLM_VERSION", "run_wingbeats"]
+__all__ = ["VLM_VERSION", "advance_cycles", "run_wingbeats"]
 
 #: Version of the vortex-lattice solver's results; part of every cache key.
 VLM_VERSION = "vlm-2"
@@ -134,20 +134,10 @@ def run_wingbeats(problem: VLMProblem, wing_rotation, wing_omega, hinge, period:
             if done is not None:
                 return {**done, "key": key}
     bar = _progress_bar(progress, steps, 0, label)
-    state: VLMState | None = None
-    loads = []
     try:
-        for k in range(cycles):
-            part = _slice(history, k * n, (k + 1) * n + 1)
-            cb = None if bar is None else (lambda s, _b=bar: _b.update(1))
-            run = simulate(problem, part, initial=state, callback=cb)
-            state = run.final
-            loads.append(_body_loads(run)[1:])
-            changes = cycle_changes(np.array(loads))
-            if bar is not None:
-                bar.set_postfix(cycle=k + 1, change=f"{changes[-1]:.2g}" if changes.size else "-")
-            if cycle_tol is not None and changes.size and changes[-1] < cycle_tol:
-                break
+        state, loads = advance_cycles(
+            problem, lambda k, s: _slice(history, k * n, (k + 1) * n + 1), None, [],
+            cycles=cycles, cycle_tol=cycle_tol, bar=bar)
     finally:
         if bar is not None:
             bar.close()
@@ -157,6 +147,44 @@ def run_wingbeats(problem: VLMProblem, wing_rotation, wing_omega, hinge, period:
         cache.store(key, {"loads": out["loads"], "changes": out["changes"],
                           **state_to_arrays(state)})
     return out
+
+
+def advance_cycles(problem: VLMProblem, cycle_frames, state: VLMState | None, loads: list, *,
+                   cycles: int, cycle_tol: float | None, bar=None) -> tuple:
+    """Run whole wingbeats until the change of the last is below ``cycle_tol`` (or ``cycles``).
+
+    Parameters
+    ----------
+    problem : VLMProblem
+    cycle_frames : callable
+        ``cycle_frames(k, state) -> FrameHistory`` of cycle k (0-based from here), its first
+        sample at the time of ``state``.
+    state : VLMState or None
+        The flow to continue (None: from rest).
+    loads : list of (n, 3) ndarray
+        Cycles already run (their loads), extended in place; the first change compares the
+        first new cycle with the last of them.
+    cycles : int
+    cycle_tol : float or None
+    bar : tqdm or None
+        Updated once per step.
+
+    Returns
+    -------
+    state : VLMState
+    loads : list
+    """
+    for k in range(cycles):
+        cb = None if bar is None else (lambda s, _b=bar: _b.update(1))
+        run = simulate(problem, cycle_frames(k, state), initial=state, callback=cb)
+        state = run.final
+        loads.append(_body_loads(run)[1:])
+        changes = cycle_changes(np.array(loads))
+        if bar is not None:
+            bar.set_postfix(cycle=k + 1, change=f"{changes[-1]:.2g}" if changes.size else "-")
+        if cycle_tol is not None and changes.size and changes[-1] < cycle_tol:
+            break
+    return state, loads
 
 
 def _from_cache(entry, cycle_tol):

@@ -28,8 +28,7 @@ import numpy as np
 from .._adapter._cache import RunCache, run_key
 from .._adapter._periodic_run import _progress_bar
 from ._frames import FrameHistory, Frames, body_wing_frames
-from ._periodic import VLM_VERSION, _body_loads, cycle_changes
-from ._run import simulate
+from ._periodic import VLM_VERSION, advance_cycles, cycle_changes
 from ._solver import VLMProblem, VLMState
 from ._state_arrays import state_from_arrays, state_to_arrays
 
@@ -120,23 +119,18 @@ def run_restarted(problem: VLMProblem, wing_rotation, wing_omega, hinge, period:
             except (KeyError, ValueError):
                 pass  # another layout: run again
     bar = _progress_bar(progress, cycles * n, 0, label)
-    state, loads = initial, [np.asarray(initial_loads, dtype=float)]
     t0 = initial.t
     idx = np.arange(n + 1) % n
     ring = np.vstack([body[-1:], body])
+
+    def cycle_frames(k, state):
+        t = t0 + (k * n + np.arange(n + 1)) * (period / n)
+        return continued_frames(t, ring, rot[idx], omega[idx], hinge, state.frames)
+
     try:
-        for k in range(cycles):
-            t = t0 + (k * n + np.arange(n + 1)) * (period / n)
-            hist = continued_frames(t, ring, rot[idx], omega[idx], hinge, state.frames)
-            cb = None if bar is None else (lambda s, _b=bar: _b.update(1))
-            run = simulate(problem, hist, initial=state, callback=cb)
-            state = run.final
-            loads.append(_body_loads(run)[1:])
-            changes = cycle_changes(np.array(loads))
-            if bar is not None:
-                bar.set_postfix(cycle=k + 1, change=f"{changes[-1]:.2g}")
-            if changes[-1] < cycle_tol:
-                break
+        state, loads = advance_cycles(problem, cycle_frames, initial,
+                                      [np.asarray(initial_loads, dtype=float)], cycles=cycles,
+                                      cycle_tol=cycle_tol, bar=bar)
     finally:
         if bar is not None:
             bar.close()

@@ -349,6 +349,15 @@ def _comparison(an, paper, pap_f, pap_a, ours_f, ours_a) -> list:
           f"{c.aero}, so its hover needs {'smaller' if lam > 1 else 'larger'} angles of "
           "attack. Neither model was tuned to the paper; the gaps below are those of the "
           "models as they are."]
+    if "oscillatory" in pap_f and "oscillatory" in ours_f and "oscillatory" in base_f:
+        gap = abs(ours_f["oscillatory"] - pap_f["oscillatory"])
+        base_gap = abs(base_f["oscillatory"] - pap_f["oscillatory"])
+        closer = an.aero if gap < base_gap else c.aero
+        L += ["", f"The oscillatory Floquet root of {an.aero} is {gap:.4f} from the paper's, "
+              f"that of {c.aero} {base_gap:.4f} (per wingbeat): {closer} is closer. The roots "
+              "are set by the aerodynamic derivatives about the hover, not by the trim "
+              "angles, so a model can be closer in the one and further in the other; "
+              "closeness is not evidence that a model's loads are right."]
     if held is not None:
         L += ["", f"The 2D section CFD estimate (α ≈ {held[0]:.1f}° ± {held[1]:.1f}°) is a "
               "lift balance with the body held and symmetric angles (not a trim), from phase "

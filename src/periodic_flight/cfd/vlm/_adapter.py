@@ -249,10 +249,14 @@ class VortexLattice(AeroModel):
 
     # -- the abilities of a numeric model with flow memory (aero.AeroModel) -----------------
     name = "vortex-lattice"
-    description = ("the 3D unsteady vortex lattice of both wings (aerodynamics §2b): inviscid "
-                   "(no skin friction, no vortex bursting), no body flow, flat rigid wings, "
-                   "trailing-edge wake with a prescribed far wake; 4 × 8 panels lift about "
-                   "5 % more than the converged lattice")
+    description = ("the 3D unsteady vortex lattice of both wings (aerodynamics §2b, "
+                   "docs/vortex-lattice.rst): inviscid (no skin friction, no vortex "
+                   "bursting), no body flow, flat rigid wings, a trailing-edge wake with a "
+                   "prescribed far wake, the force normal to the plate; its revolving-plate "
+                   "lift is within 15 % of Dickinson et al. (1999), but its elliptic-wing lift "
+                   "slope is 8.3, 5.5 and 3.8 % below lifting line at AR 4, 6 and 8, the "
+                   "Wagner, Theodorsen (k ≥ 0.5) and panel-convergence checks fail, and 4 × 8 "
+                   "panels lift about 5 % more than the converged lattice")
     memory = True
 
     def lattice_run(self, wing: WingMotion, t, x) -> LatticeRun:

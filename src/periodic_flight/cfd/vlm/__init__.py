@@ -7,10 +7,13 @@ The solver layer (``_lattice``, ``_frames``, ``_biot_savart``, ``_sheets``, ``_w
 See ``docs/vortex-lattice.rst``.
 """
 
+from ._adapter import RESTART_TOL as RESTART_TOL
 from ._adapter import VortexLattice as VortexLattice
 from ._adapter import WingbeatLoads as WingbeatLoads
+from ._batch import LatticeRun as LatticeRun
 from ._biot_savart import induced_velocity as induced_velocity
 from ._biot_savart import induced_velocity_numpy as induced_velocity_numpy
+from ._coupled import CoupledLattice as CoupledLattice
 from ._frames import FrameHistory as FrameHistory
 from ._frames import Frames as Frames
 from ._frames import body_wing_frames as body_wing_frames
@@ -29,3 +32,11 @@ from ._solver import VLMProblem as VLMProblem
 from ._solver import VLMState as VLMState
 from ._solver import initial_state as initial_state
 from ._solver import make_step as make_step
+
+__all__ = [
+    "VortexLattice", "WingbeatLoads", "RESTART_TOL", "CoupledLattice", "LatticeRun",
+    "induced_velocity", "induced_velocity_numpy", "FrameHistory", "Frames", "body_wing_frames",
+    "mirror_frames", "Lattice", "elliptic_lattice", "planform_lattice", "rectangular_lattice",
+    "revolving", "translation", "run_wingbeats", "VLMRun", "simulate", "VLMError",
+    "VLMProblem", "VLMState", "initial_state", "make_step",
+]

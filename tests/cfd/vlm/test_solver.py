@@ -42,9 +42,10 @@ def test_elliptic_wing_loading_and_lift_slope():
 
 def test_wagner_lift_build_up():
     # 2D Wagner function φ(s) ≈ 1 − 0.165 e^{−0.0455 s} − 0.335 e^{−0.3 s} (s semichords of
-    # travel) for a wing of AR 200 started impulsively. Measured gap (docs/vortex-lattice.rst):
-    # the lattice's lift builds up faster, +0.15 at s = 1, +0.06 at s = 4, +0.02 at s = 20
-    # (of the steady lift); asserted: the gap shrinks and is below 0.03 for s ≥ 10.
+    # travel) for a wing of AR 200 started impulsively, steps of one panel chord of travel:
+    # the shed rows continue the plate's lattice (docs/vortex-lattice.rst). Measured: |gap|
+    # ≤ 0.012 for s ≥ 2 (the AR-200 lifting-line factor 0.99 included); a shed row a whole
+    # step behind a ring a quarter panel past the edge gave +0.10 at s = 2, +0.06 at s = 4.
     c, b = 1.0, 100.0
     lat = vlm.rectangular_lattice(b, c, n_chord=3, n_span=6)
     t = np.arange(46) * c / 3
@@ -53,8 +54,8 @@ def test_wagner_lift_build_up():
     s = 2 * t / c
     wagner = 1 - 0.165 * np.exp(-0.0455 * s) - 0.335 * np.exp(-0.3 * s)
     gap = lift - wagner
-    assert np.all(np.abs(gap[s >= 10]) < 0.03)
-    assert np.all(np.diff(gap[s >= 2]) < 1e-3)
+    assert np.all(np.abs(gap[s >= 2]) < 0.015)
+    assert np.all(np.abs(gap[s >= 10]) < 0.01)
 
 
 def test_theodorsen_low_frequency_limit():
@@ -87,18 +88,20 @@ def _plate_push(lat, acc=0.2):
     return -2 * _run(lat, frames, core=1e-3).force[1, 0, 2]  # both halves, up
 
 
-def test_plate_apparent_mass_converges():
+def test_plate_apparent_mass_is_exact():
     # a high-AR plate accelerated from rest normal to itself: lift/span = m_a a with the 2D
     # apparent mass m_a = π ρ (c/2)² (the added-mass load; the wake just shed has no length).
-    # The ring lattice converges at first order in the chordwise panels M.
+    # With the last ring closed on the trailing edge the lumped-vortex lattice gives it with
+    # any number of chordwise panels M and either chordwise spacing (measured: −1e-4, the
+    # wake's first step); a ring reaching a quarter panel past the edge gave +31 %, +18 %,
+    # +10 %, +5 % on 2, 4, 8, 16 panels (first order in 1/M).
     b, acc = 100.0, 0.2
-    err = []
-    for m in (4, 8, 16):
-        lat = vlm.rectangular_lattice(b, 1.0, n_chord=m, n_span=4, pitch_axis=0.5)
-        err.append(_plate_push(lat, acc) / (2 * b) / (math.pi * 0.25 * acc) - 1)
-    assert 0 < err[2] < 0.07
-    order = np.polyfit(np.log([4, 8, 16]), np.log(err), 1)[0]
-    assert -1.3 < order < -0.7
+    for m in (2, 4, 8):
+        for spacing in ("uniform", "cosine"):
+            lat = vlm.rectangular_lattice(b, 1.0, n_chord=m, n_span=4, pitch_axis=0.5,
+                                          chord_spacing=spacing)
+            err = _plate_push(lat, acc) / (2 * b) / (math.pi * 0.25 * acc) - 1
+            assert abs(err) < 1e-3, (m, spacing, err)
 
 
 def test_disc_apparent_mass():
@@ -109,9 +112,10 @@ def test_disc_apparent_mass():
 
     lat = vlm.planform_lattice(1.0, lambda s: -0.5 * chord(s), lambda s: 0.5 * chord(s),
                                n_chord=8, n_span=10)
-    # measured +8 % on this 8 x 10 lattice (first order in the panels, as for the plate); the
-    # 2D strip value ∫ π/4 ρ c² ds = 4π/3 ρ a³ would be +57 %
-    np.testing.assert_allclose(_plate_push(lat), 8.0 / 3.0 * 0.2, rtol=0.10)
+    # measured +0.9 % on this 8 x 10 lattice (−0.6 % on 4 x 5, +0.6 % on 16 x 20: the
+    # spanwise stations, the chord being exact as for the plate); the 2D strip value
+    # ∫ π/4 ρ c² ds = 4π/3 ρ a³ would be +57 %, a ring past the edge gave +8 %
+    np.testing.assert_allclose(_plate_push(lat), 8.0 / 3.0 * 0.2, rtol=0.02)
 
 
 def test_mirror_matches_two_explicit_wings():

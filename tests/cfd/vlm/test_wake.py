@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 
 from periodic_flight.cfd import vlm
 from periodic_flight.cfd.vlm._sheets import Sheet
@@ -96,3 +97,38 @@ def test_wake_rings_crossing_the_plate_lose_their_circulation():
     back = np.einsum("wji,wkcj->wkci", f0.rotation, moved - f0.origin[:, None, None, :])
     np.testing.assert_allclose(back[0, 1, 0], [0.5, 0.01, 0.2], atol=1e-12)
     np.testing.assert_array_equal(gamma, sheet.gamma)
+
+
+def test_shed_row_is_placed_a_fraction_of_the_step_behind_the_edge():
+    # the old edge row, carried by the flow from e_k to e_k + Δt u, is put at
+    # e_{k+1} + f (e_k + Δt u − e_{k+1}) (the lumped-vortex rule, f = ¼); its next move is
+    # Euler's (it was placed, not carried), every older row's Adams–Bashforth
+    u, dt = np.array([1.0, 0.0, 0.0]), 0.1
+    sheet = Sheet.empty(_edge(0.0), 0.0)
+    v = np.broadcast_to(u, sheet.vertices.shape).copy()
+    sheet = sheet.shed(sheet.moved(v, dt), v, dt, _edge(-0.2), dt, None, fraction=0.25)
+    # edge moved to x = −0.2, the flow took the old row to +0.1: placed at −0.2 + ¼ 0.3
+    np.testing.assert_allclose(sheet.vertices[0, 1, :, 0], -0.125, atol=1e-15)
+    np.testing.assert_allclose(sheet.vertices[0, 0, :, 0], -0.2, atol=1e-15)
+    v = np.broadcast_to(2 * u, sheet.vertices.shape).copy()
+    moved = sheet.moved(v, dt)
+    np.testing.assert_allclose(moved[0, 1, :, 0], -0.125 + 2 * dt, atol=1e-15)
+    with pytest.raises(ValueError, match="shed_fraction"):
+        vlm.VLMProblem(vlm.rectangular_lattice(1.0, 0.3, n_chord=2, n_span=2), core=0.01,
+                       shed_fraction=0.0)
+
+
+def test_last_ring_closes_on_the_trailing_edge():
+    # ring rows a quarter panel aft of the panels, the last one's trailing side on the edge;
+    # tangency at the panels' three-quarter-chord points, for either chordwise spacing
+    for spacing in ("uniform", "cosine"):
+        lat = vlm.rectangular_lattice(1.0, 0.4, n_chord=4, n_span=3, chord_spacing=spacing)
+        p, q = lat.panels, lat.rings
+        np.testing.assert_allclose(q[-1], p[-1], atol=1e-15)
+        np.testing.assert_allclose(q[:-1], p[:-1] + 0.25 * (p[1:] - p[:-1]), atol=1e-15)
+        z = lat.collocation[:, 0, 2]
+        np.testing.assert_allclose(z, p[:-1, 0, 2] + 0.75 * np.diff(p[:, 0, 2]), atol=1e-15)
+    z = vlm.rectangular_lattice(1.0, 1.0, n_chord=4, n_span=2, chord_spacing="cosine").panels
+    np.testing.assert_allclose(z[:, 0, 2], 0.5 * (1 - np.cos(np.pi * np.arange(5) / 4)))
+    with pytest.raises(ValueError, match="chord_spacing"):
+        vlm.rectangular_lattice(1.0, 0.4, n_chord=4, n_span=3, chord_spacing="log")

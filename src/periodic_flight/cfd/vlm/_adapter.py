@@ -129,6 +129,8 @@ class VortexLattice(AeroModel):
     n_span: int = 8
     steps_per_cycle: int = 40
     core: float = 0.25
+    tangency_core: float | None = None
+    chord_spacing: str = "uniform"
     leading_edge: bool = False
     near_wake_cycles: float = 0.25
     wake_cycles: float = 3.0
@@ -167,7 +169,8 @@ class VortexLattice(AeroModel):
         length = plan.length
         return planform_lattice(length, lambda s: -x0 * plan.chord(s / length),
                                 lambda s: (1.0 - x0) * plan.chord(s / length),
-                                n_chord=self.n_chord, n_span=self.n_span)
+                                n_chord=self.n_chord, n_span=self.n_span,
+                                chord_spacing=self.chord_spacing)
 
     def disk_area(self, wing: WingMotion) -> float:
         """A = Φ R² (m²): the area both wings sweep, Φ the widest angle between span axes."""
@@ -178,7 +181,9 @@ class VortexLattice(AeroModel):
     def problem(self, wing: WingMotion) -> VLMProblem:
         """The :class:`VLMProblem` of ``wing`` (lattice, cores, air, near and far wake)."""
         n = self.steps_per_cycle
-        return VLMProblem(self.lattice(wing), core=self.core * wing.planform.mean_chord,
+        cbar = wing.planform.mean_chord
+        tangency = None if self.tangency_core is None else self.tangency_core * cbar
+        return VLMProblem(self.lattice(wing), core=self.core * cbar, tangency_core=tangency,
                           density=wing.density, kinematic_viscosity=wing.kinematic_viscosity,
                           leading_edge=self.leading_edge, symmetric=True,
                           max_wake_rows=max(1, round(self.wake_cycles * n)),

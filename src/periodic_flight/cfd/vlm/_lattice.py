@@ -3,19 +3,26 @@ r"""The vortex-ring lattice of a thin flat wing, in wing axes (Katz & Plotkin 20
 Wing axes: x along the span from the root (x = 0) to the tip (x = R), z along the chord from
 the leading to the trailing edge, y = z × x the normal; the plate lies in y = 0. The span is
 cut at the stations s_j = R (1 − cos πj/N)/2, j = 0 … N (cosine spacing: fine at root and tip),
-each strip's chord into M equal panels between the leading edge z_le(s) and the trailing edge
-z_te(s). Panel corners
+each strip's chord into M panels between the leading edge z_le(s) and the trailing edge
+z_te(s) at the chord fractions ξ_i = i/M (``chord_spacing="uniform"``) or
+ξ_i = ½(1 − cos πi/M) (``"cosine"``: fine at both edges, where the flat plate's loading is
+singular and where the shed vorticity acts on the plate). Panel corners
 
 .. math::
 
-    \mathbf p_{ij} = \bigl(s_j,\ 0,\ z_{le}(s_j) + \tfrac iM\,[z_{te}(s_j) - z_{le}(s_j)]\bigr),
+    \mathbf p_{ij} = \bigl(s_j,\ 0,\ z_{le}(s_j) + \xi_i\,[z_{te}(s_j) - z_{le}(s_j)]\bigr),
 
 and the vortex ring of panel (i, j) is moved a quarter of a panel chord aft, corners
-q_ij = p_ij + ¼ (p_{i+1,j} − p_ij) (the last row's trailing side ¼ panel behind the trailing
-edge), so that its leading side is the panel's quarter-chord line and its centre, where the
-flow tangency is imposed, is the panel's three-quarter-chord point: the lumped-vortex rule that
-gives a 2D flat plate the exact lift slope 2π with any M. A ring's circulation Γ is positive by
-the right-hand rule about +y; its corners run q_ij → q_{i+1,j} → q_{i+1,j+1} → q_{i,j+1}.
+q_ij = p_ij + ¼ (p_{i+1,j} − p_ij) for i < M, so that its leading side is the panel's
+quarter-chord line; the flow tangency is imposed at the panel's three-quarter-chord point
+(the lumped-vortex rule that gives a 2D flat plate the exact lift slope 2π with any M). The
+last row's trailing side q_Mj = p_Mj lies on the trailing edge, where the wake leaves the
+plate (:mod:`._sheets`): the last ring covers the last ¾ of its panel, and a wing started or
+accelerated from rest sheds its first vorticity at the edge itself, which gives the lattice
+the exact apparent mass of a 2D plate with any M (a shed row a quarter panel behind the edge,
+as in Katz & Plotkin's lattice, adds +18 % on 4 chordwise panels, first order in 1/M:
+``docs/vortex-lattice.rst``). A ring's circulation Γ is positive by the right-hand rule about
++y; its corners run q_ij → q_{i+1,j} → q_{i+1,j+1} → q_{i,j+1}.
 """
 
 from __future__ import annotations
@@ -37,7 +44,7 @@ class Lattice:
     panels : (M + 1, N + 1, 3) ndarray
         Panel corners p_ij.
     rings : (M + 1, N + 1, 3) ndarray
-        Ring corners q_ij.
+        Ring corners q_ij (the last row on the trailing edge).
     """
 
     panels: np.ndarray
@@ -65,9 +72,14 @@ class Lattice:
 
     @property
     def collocation(self) -> np.ndarray:
-        """(M, N, 3) ring centres, where the flow is tangent to the plate."""
-        q = self.rings
-        return 0.25 * (q[:-1, :-1] + q[1:, :-1] + q[1:, 1:] + q[:-1, 1:])
+        """(M, N, 3) three-quarter-chord points of the panels, where the flow is tangent.
+
+        The midpoint of the panel's ¾-chord line (the ring centre of every ring but the last
+        row's, whose trailing side is on the trailing edge).
+        """
+        p = self.panels
+        line = p[:-1] + 0.75 * (p[1:] - p[:-1])
+        return 0.5 * (line[:, :-1] + line[:, 1:])
 
     @property
     def load_points(self) -> np.ndarray:
@@ -115,8 +127,18 @@ def _check_counts(n_chord, n_span) -> None:
                              "direction (a whole number)")
 
 
+def _chord_fractions(n_chord: int, spacing: str) -> np.ndarray:
+    i = np.arange(n_chord + 1)
+    if spacing == "uniform":
+        return i / n_chord
+    if spacing == "cosine":
+        return 0.5 * (1.0 - np.cos(np.pi * i / n_chord))
+    raise ValueError(f"chord_spacing={spacing!r}; use 'uniform' or 'cosine'")
+
+
 def planform_lattice(span: float, leading_edge: Callable, trailing_edge: Callable, *,
-                     n_chord: int, n_span: int, spacing: str = "cosine") -> Lattice:
+                     n_chord: int, n_span: int, spacing: str = "cosine",
+                     chord_spacing: str = "uniform") -> Lattice:
     """Lattice of a flat wing whose edges are z_le(s), z_te(s) for 0 ≤ s ≤ span.
 
     Parameters
@@ -130,6 +152,9 @@ def planform_lattice(span: float, leading_edge: Callable, trailing_edge: Callabl
         Panels M along the chord and N along the span, each ≥ 2.
     spacing : {"cosine", "uniform"}
         Spanwise stations.
+    chord_spacing : {"uniform", "cosine"}
+        Chordwise division of each strip: equal panels, or the fractions
+        ½(1 − cos πi/M), fine at both edges (module docstring).
 
     Returns
     -------
@@ -142,25 +167,26 @@ def planform_lattice(span: float, leading_edge: Callable, trailing_edge: Callabl
     le, te = np.asarray(leading_edge(s), dtype=float), np.asarray(trailing_edge(s), dtype=float)
     if np.any(te < le - 1e-15 * span) or not (np.isfinite(le).all() and np.isfinite(te).all()):
         raise ValueError("the trailing edge must lie behind the leading edge (z_te >= z_le)")
-    frac = np.arange(int(n_chord) + 1) / n_chord
+    frac = _chord_fractions(int(n_chord), chord_spacing)
     z = le[None, :] + frac[:, None] * (te - le)[None, :]
     panels = np.stack([np.broadcast_to(s, z.shape), np.zeros_like(z), z], axis=2)
     rings = panels.copy()
     rings[:-1] += 0.25 * (panels[1:] - panels[:-1])
-    rings[-1] += 0.25 * (panels[-1] - panels[-2])
     return Lattice(panels=panels, rings=rings)
 
 
 def rectangular_lattice(span: float, chord: float, *, n_chord: int, n_span: int,
-                        pitch_axis: float = 0.0, spacing: str = "cosine") -> Lattice:
+                        pitch_axis: float = 0.0, spacing: str = "cosine",
+                        chord_spacing: str = "uniform") -> Lattice:
     """Lattice of a rectangular plate, the x axis ``pitch_axis`` chords behind the LE."""
     return planform_lattice(span, lambda s: -pitch_axis * chord + 0.0 * s,
                             lambda s: (1.0 - pitch_axis) * chord + 0.0 * s,
-                            n_chord=n_chord, n_span=n_span, spacing=spacing)
+                            n_chord=n_chord, n_span=n_span, spacing=spacing,
+                            chord_spacing=chord_spacing)
 
 
 def elliptic_lattice(semi_span: float, root_chord: float, *, n_chord: int, n_span: int,
-                     pitch_axis: float = 0.25) -> Lattice:
+                     pitch_axis: float = 0.25, chord_spacing: str = "uniform") -> Lattice:
     """Half of a flat elliptic wing, root at x = 0, chord c(s) = c₀ √(1 − (s/b)²).
 
     The ``pitch_axis`` line (a fraction of the local chord behind the leading edge, ¼: an
@@ -172,4 +198,4 @@ def elliptic_lattice(semi_span: float, root_chord: float, *, n_chord: int, n_spa
 
     return planform_lattice(semi_span, lambda s: -pitch_axis * chord(s),
                             lambda s: (1.0 - pitch_axis) * chord(s), n_chord=n_chord,
-                            n_span=n_span)
+                            n_span=n_span, chord_spacing=chord_spacing)

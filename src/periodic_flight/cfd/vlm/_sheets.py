@@ -24,11 +24,24 @@ unequal steps
         \mathbf u_{k-1}\Bigr]
 
 (explicit Euler, x ← x + Δt u, for a vertex's first move, or with ``scheme="euler"``), a new
-vertex row is put on the edge at its position at t_{k+1}, and the ring row between it and the
-convected old edge row is the one shed in this step. A vertex row older than ``free`` rows
-leaves the free (near) wake: from then on the whole row translates rigidly with the velocity
-it is given (the far wake, :mod:`._solver`: it keeps inducing its inflow on the wing, it no
-longer deforms).
+vertex row is put on the edge at its position e_{k+1} at t_{k+1}, and the old edge row, which
+the flow carried to e_k + Δt u_k, is placed a fraction f of the way there,
+
+.. math::
+
+    \mathbf x_1 = \mathbf e_{k+1} + f\,(\mathbf e_k + \Delta t_k\mathbf u_k - \mathbf e_{k+1}),
+
+so that the vortex line between the newest ring row (tied to the edge ring) and the one before
+it, which carries the vorticity shed in this step, lies at f of the step's relative travel
+behind the edge: the lumped-vortex rule (a sheet element's vorticity at its quarter point,
+f = ¼; Katz & Plotkin 2001, ch. 13, place the latest wake vortex 0.2–0.3 of the step's
+travel behind the edge) that the plate's own rings follow, so that with a step's travel of
+one panel chord the wake's vortex lines continue the plate's at the same spacing. With
+f = 1 the shed vorticity sits a whole step's travel behind the edge, and the lift of a
+started wing builds up too fast (``docs/vortex-lattice.rst``). A vertex row older than
+``free`` rows leaves the free (near) wake: from then on the whole row translates rigidly
+with the velocity it is given (the far wake, :mod:`._solver`: it keeps inducing its inflow on
+the wing, it no longer deforms).
 
 **Core growth.** Vertex row i remembers the time τ_i it left the edge; every segment on it has
 the viscous core radius of a Lamb–Oseen vortex of that age,
@@ -68,7 +81,8 @@ class Sheet:
     birth : (K + 1,) ndarray
         Time (s) each vertex row left the edge.
     last_velocity : (W, F, N + 1, 3) ndarray or None
-        Velocity with which the free vertex rows 1 … F made their last move (Adams–Bashforth).
+        Velocity with which the free vertex rows 1 … F made their last move (Adams–Bashforth;
+        NaN for a row placed rather than moved, whose next move is Euler's).
     last_dt : float
         That move's time step (s).
     """
@@ -111,7 +125,8 @@ class Sheet:
         if scheme == "ab2" and prev is not None and prev.shape[1] and self.last_dt > 0:
             r = 0.5 * dt / self.last_dt
             k = min(prev.shape[1] + 1, f)
-            step[:, 1:k] = dt * ((1.0 + r) * velocity[:, 1:k] - r * prev[:, :k - 1])
+            ab2 = dt * ((1.0 + r) * velocity[:, 1:k] - r * prev[:, :k - 1])
+            step[:, 1:k] = np.where(np.isnan(ab2), step[:, 1:k], ab2)
         out = self.vertices.copy()
         out[:, :f] += step
         if f < out.shape[1]:
@@ -119,17 +134,24 @@ class Sheet:
         return out
 
     def shed(self, moved: np.ndarray, velocity: np.ndarray, dt: float, edge: np.ndarray,
-             t: float, max_rows: int | None) -> Sheet:
+             t: float, max_rows: int | None, fraction: float = 1.0) -> Sheet:
         """The sheet after a step: ``moved`` vertices, a new edge row at ``edge`` at ``t``.
 
-        The new ring row 0 gets circulation 0 (it is set by the solve); rows beyond
-        ``max_rows`` (None: keep all) are dropped.
+        The moved old edge row is placed ``fraction`` of the way from the new edge to where
+        the flow took it (module docstring; 1: where the flow took it). The new ring row 0
+        gets circulation 0 (it is set by the solve); rows beyond ``max_rows`` (None: keep
+        all) are dropped.
         """
+        moved = moved.copy()
+        moved[:, 0] = edge + fraction * (moved[:, 0] - edge)
         vertices = np.concatenate([edge[:, None], moved], axis=1)
         w, _, n = self.gamma.shape
         gamma = np.concatenate([np.zeros((w, 1, n)), self.gamma], axis=1)
         birth = np.concatenate([[float(t)], self.birth])
         last = velocity
+        if fraction != 1.0 and last.shape[1]:
+            last = last.copy()
+            last[:, 0] = np.nan  # a placed row was not carried by the flow: Euler first
         if max_rows is not None and gamma.shape[1] > max_rows:
             vertices, gamma = vertices[:, :max_rows + 1], gamma[:, :max_rows]
             birth, last = birth[:max_rows + 1], last[:, :max_rows]

@@ -93,6 +93,12 @@ class VLMProblem:
     penetration : {"remove", "push", "none"}
         What happens to wake vertices whose path crosses their own wing's plate: the rings
         at them lose their circulation, the vertex is put back on its side, or nothing.
+    shed_fraction : float
+        f: the newest wake vertex row is placed this fraction of the step's relative travel
+        behind its edge (:mod:`._sheets`; ¼, the lumped-vortex rule).
+    tangency_core : float or None
+        r₀ (m) of the wake segments seen from the wings' ring centres (the flow tangency),
+        growing with age as every wake core; None: ``core``.
     blowup : float
         Raise :class:`VLMError` when a wake vertex moves faster than this many times the
         fastest point of the wings seen so far.
@@ -113,6 +119,8 @@ class VLMProblem:
     averaging_time: float = 1.0
     convection: str = "ab2"
     penetration: str = "remove"
+    shed_fraction: float = 0.25
+    tangency_core: float | None = None
     blowup: float = 50.0
     diagnostics: bool = False
     _maps: dict = field(init=False, repr=False, compare=False)
@@ -142,6 +150,13 @@ class VLMProblem:
                                  "(free_wake_rows) needs the swept area A > 0 (m^2)")
         if not self.averaging_time > 0:
             raise ValueError(f"averaging_time={self.averaging_time!r} must be > 0 (s)")
+        if self.tangency_core is not None and not (np.isfinite(self.tangency_core)
+                                                   and self.tangency_core > 0):
+            raise ValueError(f"tangency_core={self.tangency_core!r}: a positive core radius "
+                             "(m), or None")
+        if not (np.isfinite(self.shed_fraction) and 0.0 < self.shed_fraction <= 1.0):
+            raise ValueError(f"shed_fraction={self.shed_fraction!r}: a fraction of the step's "
+                             "travel in (0, 1] (0.25: the lumped-vortex rule)")
         if self.convection not in ("ab2", "euler"):
             raise ValueError(f"convection={self.convection!r}; use 'ab2' or 'euler'")
         object.__setattr__(self, "_maps", {})
@@ -151,6 +166,11 @@ class VLMProblem:
         """Span stations s_j and the leading- and trailing-edge z at them (wing axes, m)."""
         p = self.lattice.panels
         return p[0, :, 0], p[0, :, 2], p[-1, :, 2]
+
+    @property
+    def tangency_r0(self) -> float:
+        """r₀ (m) of the wake seen from the wings' ring centres."""
+        return self.core if self.tangency_core is None else float(self.tangency_core)
 
     @property
     def growth(self) -> float:
@@ -282,7 +302,7 @@ def _known_wake(problem: VLMProblem, te: Sheet, le: Sheet | None, t):
         # that its rings turn the same way as in :func:`_all_segments`
         old = sheet.older()
         a, b, g = grid_segments(old.vertices[:, ::order], old.gamma[:, ::order])
-        c = grid_cores(old.core2(t, problem.core, problem.growth)[::order],
+        c = grid_cores(old.core2(t, problem.tangency_r0, problem.growth)[::order],
                        old.vertices.shape[0], old.gamma.shape[2])
         parts.append((a, b, g, c))
     if not parts:
@@ -294,7 +314,8 @@ def _system(problem: VLMProblem, geom: dict, te: Sheet, le: Sheet | None, t) -> 
     """V (W·M·N, 3, W·M·N): velocity at the ring centres per unit wing circulation.
 
     The tied wake rows are included; a wing's own rings are singular at its own ring centres,
-    everything else is cored.
+    the other wings' (the mirror image, whose root meets this wing's at the hinge) have the
+    core r₀, the tied rows the tangency core of their age.
     """
     rings = geom["rings"]
     w = rings.shape[0]
@@ -303,14 +324,13 @@ def _system(problem: VLMProblem, geom: dict, te: Sheet, le: Sheet | None, t) -> 
     tie_le = bool(le is not None and le.rows)
     tie_te = bool(te.rows)
     emap = problem.extended_map(tie_le, tie_te)
-    r02 = problem.core**2
-    own2, far2 = [np.zeros(m + 1)], [np.full(m + 1, r02)]
+    own2, far2 = [np.zeros(m + 1)], [np.full(m + 1, problem.core**2)]
     if tie_le:
-        c = le.core2(t, problem.core, problem.growth)[1:2]
+        c = le.core2(t, problem.tangency_r0, problem.growth)[1:2]
         own2.insert(0, c)
         far2.insert(0, c)
     if tie_te:
-        c = te.core2(t, problem.core, problem.growth)[1:2]
+        c = te.core2(t, problem.tangency_r0, problem.growth)[1:2]
         own2.append(c)
         far2.append(c)
     own = grid_cores(np.concatenate(own2), 1, n)
@@ -493,7 +513,8 @@ def make_step(problem: VLMProblem):
                 moved, gamma, count = penetration(problem, state.frames, frames, s, moved)
                 s = s.with_gamma(gamma)
                 pushed += count
-            new.append(s.shed(moved, v, dt, geom1["rings"][:, edge], t, problem.max_wake_rows))
+            new.append(s.shed(moved, v, dt, geom1["rings"][:, edge], t, problem.max_wake_rows,
+                              problem.shed_fraction))
         te, le = new[0], (new[1] if state.le is not None else None)
         gamma, te, le, u, cond = _solve(problem, geom1, te, le, t)
         info = {"pushed": pushed}

@@ -101,6 +101,11 @@ class VortexLattice(AeroModel):
         r₀, the vortex core radius of a wake segment when it is shed (and of the wings' rings
         seen from the wake), as a fraction of the mean chord; cores then grow with age,
         r_c² = r₀² + 4aνt (Lamb–Oseen, ν of the wing's air).
+    tangency_core : float or None
+        r₀ of the wake seen from the wings' collocation points (fraction of the mean chord);
+        None (default): ``core`` (a smaller one is worse in hover, ``docs/vortex-lattice.rst``).
+    chord_spacing : {"uniform", "cosine"}
+        Chordwise panels: equal, or at the chord fractions ½(1 − cos πi/M).
     leading_edge : bool
         Leading-edge separation (a wake sheet shed from the leading edge too).
     near_wake_cycles : float

@@ -13,8 +13,11 @@ shed from the trailing edge and, with leading-edge separation, from the leading 
 2. where a vertex's path crosses its own wing's plate (the wing meeting its own wake), the
    rings at that vertex lose their circulation (``penetration="remove"``);
 3. the wings move to t_{k+1}; each shedding edge gets a new vertex row, so that a new ring
-   row spans the edge and the convected old edge row;
-4. the circulations solve the flow tangency at the ring centres x_c with normals n,
+   row spans the edge and the old edge row, which is placed ``shed_fraction`` f = ¼ of the
+   way from the new edge to where the flow took it (:mod:`._sheets`: the shed vorticity at
+   the quarter point of the step's travel, the lumped-vortex rule of the plate's own rings);
+4. the circulations solve the flow tangency at the panels' three-quarter-chord points x_c
+   (:mod:`._lattice`; the last ring row closes on the trailing edge) with normals n,
 
    .. math::
 
@@ -23,8 +26,9 @@ shed from the trailing edge and, with leading-edge separation, from the leading 
 
    where the new rows are tied to the edge rings (Γ_TE,0 = Γ of the last chordwise ring,
    Γ_LE,0 = Γ of the first: the unsteady Kutta condition at each shedding edge, taken
-   implicitly at t_{k+1}), u_wake is that of the older, known rows (cored), and a wing's own
-   rings seen from its own ring centres are singular (the classical lattice);
+   implicitly at t_{k+1}), u_wake is that of the older, known rows (cored with r_c(age),
+   from ``tangency_core`` instead of r₀ if given), and a wing's own rings seen from its own
+   collocation points are singular (the classical lattice);
 5. the loads follow from the unsteady Bernoulli equation (:mod:`._loads`).
 
 Mirror symmetry (``symmetric=True``): the flow of a wing pair mirrored in the plane y = 0 is
@@ -97,8 +101,10 @@ class VLMProblem:
         f: the newest wake vertex row is placed this fraction of the step's relative travel
         behind its edge (:mod:`._sheets`; ¼, the lumped-vortex rule).
     tangency_core : float or None
-        r₀ (m) of the wake segments seen from the wings' ring centres (the flow tangency),
-        growing with age as every wake core; None: ``core``.
+        r₀ (m) of the wake segments seen from the wings' collocation points (the flow
+        tangency), growing with age as every wake core; None: ``core`` (the default: a
+        smaller one makes the hovering wing's passages through its own wake spikes,
+        ``docs/vortex-lattice.rst``).
     blowup : float
         Raise :class:`VLMError` when a wake vertex moves faster than this many times the
         fastest point of the wings seen so far.
@@ -169,7 +175,7 @@ class VLMProblem:
 
     @property
     def tangency_r0(self) -> float:
-        """r₀ (m) of the wake seen from the wings' ring centres."""
+        """r₀ (m) of the wake seen from the wings' collocation points."""
         return self.core if self.tangency_core is None else float(self.tangency_core)
 
     @property
@@ -311,7 +317,7 @@ def _known_wake(problem: VLMProblem, te: Sheet, le: Sheet | None, t):
 
 
 def _system(problem: VLMProblem, geom: dict, te: Sheet, le: Sheet | None, t) -> np.ndarray:
-    """V (W·M·N, 3, W·M·N): velocity at the ring centres per unit wing circulation.
+    """V (W·M·N, 3, W·M·N): velocity at the collocation points per unit wing circulation.
 
     The tied wake rows are included; a wing's own rings are singular at its own ring centres,
     the other wings' (the mirror image, whose root meets this wing's at the hinge) have the

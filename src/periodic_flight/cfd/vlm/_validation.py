@@ -97,7 +97,8 @@ def wagner(ar=200.0, n_chord=4, n_span=8):
               "gap_at_s1": float(np.interp(1.0, s, phi - _wagner(s)))}
     checks = (_check("max |φ − Wagner|, s = 4-20", float(np.abs(gap).max()), 0.0, 0.05,
                      "< 0.05",
-                     "the lattice's lift builds up faster than Wagner's function"),)
+                     "4 chordwise panels, a step's travel of half a panel: the gap is "
+                     "first order in the panel size and smallest with a step of one panel"),)
     return values, checks, None
 
 
@@ -134,7 +135,10 @@ def theodorsen(ks=(0.1, 0.5, 1.0), ar=200.0, n_chord=4, n_span=8, cycles=3, step
         values["amplitude_ratio"].append(float(ratio))
         values["phase_error_deg"].append(dphi)
         checks.append(_check(f"|L| / Theodorsen, k = {k:g}", float(ratio), 0.95, 1.05,
-                             "1 +-5%"))
+                             "1 +-5%",
+                             "first order in the chordwise panels (4 here): a step's travel "
+                             f"of {period / steps / (c / n_chord):.2f} panel chords, the wake "
+                             "finer than the plate"))
         checks.append(_check(f"phase error (deg), k = {k:g}", dphi, -18.0, 18.0,
                              "+-18 deg (5 % of a cycle)"))
     return values, tuple(checks), None
@@ -226,8 +230,7 @@ def convergence(cycles=5):
         rel = abs(a - b) / ref if np.isfinite(a) and np.isfinite(b) else math.inf
         values[label] = rel
         checks.append(_check(label, float(rel), 0.0, 0.01, "< 1 % of |Z_A|",
-                             "the default lattice does not resolve the wing's encounters "
-                             "with its own wake: the finer lattice's flow is not periodic"))
+                             "first order in the panel size (docs/vortex-lattice.rst)"))
     return values, tuple(checks), None
 
 

@@ -14,8 +14,8 @@ eq. 13.37 for a flat plate)
           {x_{j+1} - x_{j-1}}\Bigr],
     \qquad \mathbf F_{ij} = \Delta p_{ij}\,A_{ij}\,\mathbf n,
 
-u the velocity induced at the ring centre by all vortices (the plate's own flat lattice induces
-no velocity in its plane, so this is the mean of the two sides), ẋ the panel's velocity,
+u the velocity induced at the collocation point by all vortices (the plate's own flat lattice
+induces no velocity in its plane, so this is the mean of the two sides), ẋ the panel's velocity,
 τ̂_c = z_w and τ̂_s = x_w the chordwise and spanwise unit vectors, Δc the panel chord,
 Γ_{−1,j} the newest leading-edge wake ring (0 without leading-edge separation) and Γ = 0 beyond
 the root and tip. The force is normal to the plate: the leading-edge suction of attached flow
@@ -48,7 +48,7 @@ def panel_loads(lattice: Lattice, density: float, frames: Frames, gamma, rate, r
     gamma, rate : (W, M, N) ndarray
         Ring circulations and their time derivative.
     relative : (W, M, N, 3) ndarray
-        u − ẋ at the ring centres (m/s).
+        u − ẋ at the collocation points (m/s).
     le_gamma0 : (W, N) ndarray
         Newest leading-edge wake ring (zeros without one).
     """
@@ -73,8 +73,8 @@ def panel_loads(lattice: Lattice, density: float, frames: Frames, gamma, rate, r
 def _ring_share(area: np.ndarray) -> np.ndarray:
     """Area (M, N) of the plate inside each ring: ¾ of its own panel and ¼ of the next's.
 
-    The rings sit a quarter panel aft of the panels, so the last ring reaches ¼ panel past the
-    trailing edge and only ¾ of its own panel carries its potential jump.
+    The rings sit a quarter panel aft of the panels and the last one ends on the trailing
+    edge (:mod:`._lattice`), so it covers ¾ of its own panel.
     """
     share = 0.75 * area
     share[:-1] += 0.25 * area[1:]

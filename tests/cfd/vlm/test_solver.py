@@ -42,20 +42,21 @@ def test_elliptic_wing_loading_and_lift_slope():
 
 def test_wagner_lift_build_up():
     # 2D Wagner function φ(s) ≈ 1 − 0.165 e^{−0.0455 s} − 0.335 e^{−0.3 s} (s semichords of
-    # travel) for a wing of AR 200 started impulsively, steps of one panel chord of travel:
-    # the shed rows continue the plate's lattice (docs/vortex-lattice.rst). Measured: |gap|
-    # ≤ 0.012 for s ≥ 2 (the AR-200 lifting-line factor 0.99 included); a shed row a whole
-    # step behind a ring a quarter panel past the edge gave +0.10 at s = 2, +0.06 at s = 4.
+    # travel) for a wing of AR 200 started impulsively, lift over the steady lifting-line
+    # value 2πα AR/(AR + 2). Default lattice (3 cosine-spaced chordwise panels), a step of a
+    # third of the chord. Measured: |gap| ≤ 0.0073 for s ≥ 2; phase 1's lattice (a ring past
+    # the edge, the shed row a whole step behind it) gave +0.10 at s = 2, +0.06 at s = 4.
     c, b = 1.0, 100.0
+    ar = 2 * b / c
     lat = vlm.rectangular_lattice(b, c, n_chord=3, n_span=6)
     t = np.arange(46) * c / 3
     run = _run(lat, vlm.translation(t, 1.0, math.radians(2.0)))
-    lift = -2 * run.force[:, 0, 2] / (0.5 * 2 * lat.area) / (2 * math.pi * math.radians(2.0))
+    steady = 2 * math.pi * math.radians(2.0) * ar / (ar + 2)
+    lift = -2 * run.force[:, 0, 2] / (0.5 * 2 * lat.area) / steady
     s = 2 * t / c
     wagner = 1 - 0.165 * np.exp(-0.0455 * s) - 0.335 * np.exp(-0.3 * s)
     gap = lift - wagner
-    assert np.all(np.abs(gap[s >= 2]) < 0.015)
-    assert np.all(np.abs(gap[s >= 10]) < 0.01)
+    assert np.all(np.abs(gap[s >= 2]) < 0.01)
 
 
 def test_theodorsen_low_frequency_limit():
@@ -112,8 +113,9 @@ def test_disc_apparent_mass():
 
     lat = vlm.planform_lattice(1.0, lambda s: -0.5 * chord(s), lambda s: 0.5 * chord(s),
                                n_chord=8, n_span=10)
-    # measured +0.9 % on this 8 x 10 lattice (−0.6 % on 4 x 5, +0.6 % on 16 x 20: the
-    # spanwise stations, the chord being exact as for the plate); the 2D strip value
+    # measured +0.9 % on this 8 x 10 lattice (−0.6 % on 4 x 5, +0.6 % on 16 x 20; the same
+    # with uniform chordwise panels: the error is the spanwise stations', the chordwise
+    # lattice being exact as for the plate); the 2D strip value
     # ∫ π/4 ρ c² ds = 4π/3 ρ a³ would be +57 %, a ring past the edge gave +8 %
     np.testing.assert_allclose(_plate_push(lat), 8.0 / 3.0 * 0.2, rtol=0.02)
 

@@ -104,8 +104,9 @@ class VortexLattice(AeroModel):
     tangency_core : float or None
         r₀ of the wake seen from the wings' collocation points (fraction of the mean chord);
         None (default): ``core`` (a smaller one is worse in hover, ``docs/vortex-lattice.rst``).
-    chord_spacing : {"uniform", "cosine"}
-        Chordwise panels: equal, or at the chord fractions ½(1 − cos πi/M).
+    chord_spacing : {"cosine", "uniform"}
+        Chordwise panels at the chord fractions ½(1 − cos πi/M), fine at both edges (the
+        default), or equal.
     leading_edge : bool
         Leading-edge separation (a wake sheet shed from the leading edge too).
     near_wake_cycles : float
@@ -135,7 +136,7 @@ class VortexLattice(AeroModel):
     steps_per_cycle: int = 40
     core: float = 0.25
     tangency_core: float | None = None
-    chord_spacing: str = "uniform"
+    chord_spacing: str = "cosine"
     leading_edge: bool = False
     near_wake_cycles: float = 0.25
     wake_cycles: float = 3.0

@@ -4,9 +4,9 @@ Wing axes: x along the span from the root (x = 0) to the tip (x = R), z along th
 the leading to the trailing edge, y = z × x the normal; the plate lies in y = 0. The span is
 cut at the stations s_j = R (1 − cos πj/N)/2, j = 0 … N (cosine spacing: fine at root and tip),
 each strip's chord into M panels between the leading edge z_le(s) and the trailing edge
-z_te(s) at the chord fractions ξ_i = i/M (``chord_spacing="uniform"``) or
-ξ_i = ½(1 − cos πi/M) (``"cosine"``: fine at both edges, where the flat plate's loading is
-singular and where the shed vorticity acts on the plate). Panel corners
+z_te(s) at the chord fractions ξ_i = ½(1 − cos πi/M) (``chord_spacing="cosine"``, the
+default: fine at both edges, where the flat plate's loading is singular and where the
+vorticity just shed acts on the plate) or ξ_i = i/M (``"uniform"``). Panel corners
 
 .. math::
 
@@ -15,7 +15,8 @@ singular and where the shed vorticity acts on the plate). Panel corners
 and the vortex ring of panel (i, j) is moved a quarter of a panel chord aft, corners
 q_ij = p_ij + ¼ (p_{i+1,j} − p_ij) for i < M, so that its leading side is the panel's
 quarter-chord line; the flow tangency is imposed at the panel's three-quarter-chord point
-(the lumped-vortex rule that gives a 2D flat plate the exact lift slope 2π with any M). The
+(the lumped-vortex rule that gives a 2D flat plate the exact lift slope 2π with any M and
+either spacing). The
 last row's trailing side q_Mj = p_Mj lies on the trailing edge, where the wake leaves the
 plate (:mod:`._sheets`): the last ring covers the last ¾ of its panel, and a wing started or
 accelerated from rest sheds its first vorticity at the edge itself, which gives the lattice
@@ -138,7 +139,7 @@ def _chord_fractions(n_chord: int, spacing: str) -> np.ndarray:
 
 def planform_lattice(span: float, leading_edge: Callable, trailing_edge: Callable, *,
                      n_chord: int, n_span: int, spacing: str = "cosine",
-                     chord_spacing: str = "uniform") -> Lattice:
+                     chord_spacing: str = "cosine") -> Lattice:
     """Lattice of a flat wing whose edges are z_le(s), z_te(s) for 0 ≤ s ≤ span.
 
     Parameters
@@ -152,9 +153,9 @@ def planform_lattice(span: float, leading_edge: Callable, trailing_edge: Callabl
         Panels M along the chord and N along the span, each ≥ 2.
     spacing : {"cosine", "uniform"}
         Spanwise stations.
-    chord_spacing : {"uniform", "cosine"}
-        Chordwise division of each strip: equal panels, or the fractions
-        ½(1 − cos πi/M), fine at both edges (module docstring).
+    chord_spacing : {"cosine", "uniform"}
+        Chordwise division of each strip: the fractions ½(1 − cos πi/M), fine at both
+        edges (the default), or equal panels (module docstring).
 
     Returns
     -------
@@ -177,7 +178,7 @@ def planform_lattice(span: float, leading_edge: Callable, trailing_edge: Callabl
 
 def rectangular_lattice(span: float, chord: float, *, n_chord: int, n_span: int,
                         pitch_axis: float = 0.0, spacing: str = "cosine",
-                        chord_spacing: str = "uniform") -> Lattice:
+                        chord_spacing: str = "cosine") -> Lattice:
     """Lattice of a rectangular plate, the x axis ``pitch_axis`` chords behind the LE."""
     return planform_lattice(span, lambda s: -pitch_axis * chord + 0.0 * s,
                             lambda s: (1.0 - pitch_axis) * chord + 0.0 * s,
@@ -186,7 +187,7 @@ def rectangular_lattice(span: float, chord: float, *, n_chord: int, n_span: int,
 
 
 def elliptic_lattice(semi_span: float, root_chord: float, *, n_chord: int, n_span: int,
-                     pitch_axis: float = 0.25, chord_spacing: str = "uniform") -> Lattice:
+                     pitch_axis: float = 0.25, chord_spacing: str = "cosine") -> Lattice:
     """Half of a flat elliptic wing, root at x = 0, chord c(s) = c₀ √(1 − (s/b)²).
 
     The ``pitch_axis`` line (a fraction of the local chord behind the leading edge, ¼: an

@@ -136,9 +136,9 @@ def theodorsen(ks=(0.1, 0.5, 1.0), ar=200.0, n_chord=4, n_span=8, cycles=3, step
         values["phase_error_deg"].append(dphi)
         checks.append(_check(f"|L| / Theodorsen, k = {k:g}", float(ratio), 0.95, 1.05,
                              "1 +-5%",
-                             "first order in the chordwise panels (4 here): a step's travel "
-                             f"of {period / steps / (c / n_chord):.2f} panel chords, the wake "
-                             "finer than the plate"))
+                             f"first order in the chordwise panels ({n_chord} here): a "
+                             f"step's travel of {period / steps / (c / n_chord):.2f} mean "
+                             "panel chords, the wake finer than the plate"))
         checks.append(_check(f"phase error (deg), k = {k:g}", dphi, -18.0, 18.0,
                              "+-18 deg (5 % of a cycle)"))
     return values, tuple(checks), None

@@ -16,13 +16,12 @@ and the vortex ring of panel (i, j) is moved a quarter of a panel chord aft, cor
 q_ij = p_ij + ¼ (p_{i+1,j} − p_ij) for i < M, so that its leading side is the panel's
 quarter-chord line; the flow tangency is imposed at the panel's three-quarter-chord point
 (the lumped-vortex rule that gives a 2D flat plate the exact lift slope 2π with any M and
-either spacing). The
-last row's trailing side q_Mj = p_Mj lies on the trailing edge, where the wake leaves the
-plate (:mod:`._sheets`): the last ring covers the last ¾ of its panel, and a wing started or
-accelerated from rest sheds its first vorticity at the edge itself, which gives the lattice
-the exact apparent mass of a 2D plate with any M (a shed row a quarter panel behind the edge,
-as in Katz & Plotkin's lattice, adds +18 % on 4 uniform chordwise panels, +11 % on 4
-cosine-spaced ones, first order in 1/M:
+either spacing). The last row's trailing side q_Mj = p_Mj lies on the trailing edge, where
+the wake leaves the plate (:mod:`._sheets`): the last ring covers the last ¾ of its panel,
+and a wing started or accelerated from rest sheds its first vorticity at the edge itself,
+which gives the lattice the exact apparent mass of a 2D plate with any M (a shed row a
+quarter panel behind the edge, as in Katz & Plotkin's lattice, adds +18 % on 4 uniform
+chordwise panels, +11 % on 4 cosine-spaced ones, first order in 1/M:
 ``docs/vortex-lattice.rst``). A ring's circulation Γ is positive by the right-hand rule about
 +y; its corners run q_ij → q_{i+1,j} → q_{i+1,j+1} → q_{i,j+1}.
 """

@@ -145,7 +145,7 @@ def test_mode_structure(dronefly_model, dronefly_hover, ltp_ad):
     result = stability_analysis(dronefly_model, dronefly_hover, sys=ltp_ad)
     for which in ("floquet", "averaged", "cycle_mean"):
         assert result.has_reference_structure(which), (which, result)
-    assert not result.is_stable
+    assert not result.is_stable()
     osc, fast, slow = result.modes["floquet"]
     assert osc.growing and osc.period_wingbeats > 10
     assert fast.value.real < slow.value.real < 0

@@ -47,7 +47,7 @@ def test_result_is_immutable_with_readable_repr(orbit):
     text = repr(orbit)
     assert text.startswith("PeriodicOrbit(period=5.23599") and "solver='newton'" in text
     assert orbit.fixed == {"F": 0.3} and orbit.params == {}
-    assert orbit.is_stable
+    assert orbit.is_stable()
 
 
 def test_linearize_ad_against_central_differences(orbit):
@@ -86,3 +86,11 @@ def test_plot_returns_handles(orbit):
 def test_linearize_rejects_unknown_inputs(orbit):
     with pytest.raises(ValueError, match="inputs: \\['G'\\] are not parameters"):
         orbit.linearize(inputs=["G"])
+
+
+def test_is_stable_is_a_method_and_the_former_property_use_warns(orbit):
+    assert callable(orbit.is_stable) and orbit.is_stable() is True
+    with pytest.warns(DeprecationWarning, match=r"PeriodicOrbit.is_stable is a method now"):
+        assert orbit.is_stable
+    with pytest.warns(DeprecationWarning):
+        assert orbit.is_stable == True  # noqa: E712 (the former property compared)

@@ -3,7 +3,8 @@
 Insects as data (:func:`load_insect`), the units of flight-model §5 (:func:`reference_scales`),
 the prescribed wing kinematics of §4, the multibody equations of motion (:class:`FlightModel`),
 the hover problem (:func:`hover_problem`) and its solution (:func:`trim`, :func:`nearest_hover`),
-the LTP model (:func:`linearize`), the averaged model of §11 (:func:`averaged_model`), the
+the LTP model (:func:`linearize`), the nonlinear flight as a python-control system
+(:func:`nonlinear_system`), the averaged model of §11 (:func:`averaged_model`), the
 disturbance cases of §12 and the whole analysis (:func:`analyze`). Each works for every
 :class:`periodic_flight.aero.AeroModel`, symbolic or numeric; the numeric knobs are one
 :class:`NumericOptions`.
@@ -41,6 +42,8 @@ from ._kinematics import wing_rotation as wing_rotation
 from ._linearize import INPUT_NAMES as INPUT_NAMES
 from ._linearize import linearize as linearize
 from ._nearest import nearest_hover as nearest_hover
+from ._nonlinear import FlightSystem as FlightSystem
+from ._nonlinear import nonlinear_system as nonlinear_system
 from ._options import NumericOptions as NumericOptions
 from ._registry import AERO_MODELS as AERO_MODELS
 from ._registry import aero_model as aero_model
@@ -61,6 +64,7 @@ __all__ = [
     "wing_rotation", "KINEMATIC_PARAMETERS", "STATES", "FlightModel", "HoverProblem",
     "hover_problem", "trim", "TrimResult", "TrimError", "NearestChange", "DefectCorrection",
     "nearest_hover", "max_weight_fraction", "NumericOptions", "INPUT_NAMES", "linearize",
+    "FlightSystem", "nonlinear_system",
     "AveragedDerivatives", "averaged_derivatives", "averaged_model", "Mode",
     "StabilityAnalysis", "stability_analysis", "DisturbanceResponse", "disturbance_response",
     "disturbance_responses", "CoupledResult", "coupled_simulation", "make_simulator",

@@ -25,7 +25,7 @@ from ..ltp import PeriodicMatrix
 from ._eom import KINEMATIC_PARAMETERS, FlightModel
 
 __all__ = ["INPUT_NAMES", "REVERSAL_TIMES", "AlongOrbit", "Lazy", "aero_loads_function",
-           "cached", "equations", "input_jacobian", "input_parameters", "kink_times",
+           "cached", "compiled", "equations", "input_jacobian", "input_parameters", "kink_times",
            "probed_rhs", "rhs", "state_jacobian", "trim_parameters"]
 
 #: Input-signal name of each kinematic parameter.
@@ -108,7 +108,7 @@ def cached(model: FlightModel, key, build) -> _Mapped:
     return memo(model, ("function", key), lambda: _Mapped(build()))
 
 
-def _compiled(model: FlightModel, key, source: _Mapped) -> _Mapped:
+def compiled(model: FlightModel, key, source: _Mapped) -> _Mapped:
     """``source`` compiled to C (CasADi JIT), once per model."""
     def build():
         fun = source.fun
@@ -125,7 +125,7 @@ def _compiled(model: FlightModel, key, source: _Mapped) -> _Mapped:
 
 
 class Lazy:
-    """A :func:`_compiled` function, compiled on its first evaluation (B(t) may never be)."""
+    """A :func:`compiled` function, compiled on its first evaluation (B(t) may never be)."""
 
     def __init__(self, model: FlightModel, key, source: _Mapped):
         self._args = (model, key, source)
@@ -133,7 +133,7 @@ class Lazy:
 
     def _get(self) -> _Mapped:
         if self._mapped is None:
-            self._mapped = _compiled(*self._args)
+            self._mapped = compiled(*self._args)
         return self._mapped
 
     @property

@@ -22,6 +22,7 @@ from types import MappingProxyType
 
 import numpy as np
 
+from .._deprecation import CallableFlag
 from .._frozen import frozen_array
 from ..ltp import floquet
 from ._averaged import averaged_model
@@ -177,9 +178,18 @@ class StabilityAnalysis:
         return self.structure(which) == REFERENCE_STRUCTURE and modes[0].growing
 
     @property
-    def is_stable(self) -> bool:
-        """True when every Floquet exponent has a negative real part."""
-        return bool(np.all(self.exponents.real < 0))
+    def is_stable(self) -> CallableFlag:
+        """``is_stable()``: True when every Floquet exponent has a negative real part.
+
+        A method, as :meth:`periodic_flight.LTPSystem.is_stable`: the decision of the
+        Floquet analysis (:meth:`periodic_flight.FloquetDecomposition.is_stable`), so an
+        exponent closer to the imaginary axis than its estimated error is not stable. The
+        former property's use, the attribute as a bool, still answers, with a
+        DeprecationWarning.
+        """
+        fd = self.floquet
+        value = fd.is_stable() if fd is not None else bool(np.all(self.exponents.real < 0))
+        return CallableFlag(value, "StabilityAnalysis.is_stable")
 
     def growth_ratio(self, which: str = "averaged") -> float:
         """Re λ of an LTI approximation's oscillatory mode over the Floquet one (nan if none)."""

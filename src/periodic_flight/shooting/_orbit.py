@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
+from .._deprecation import CallableFlag
 from ..ltp import floquet_exponents
 from ._linearize import OrbitMatrix
 
@@ -141,16 +142,25 @@ class PeriodicOrbit:
         -------
         ndarray, shape (n,) or (n, nt)
         """
-        scalar = np.ndim(t) == 0
-        tau = self.t0 + np.mod(np.atleast_1d(np.asarray(t, dtype=float)) - self.t0,
-                               self.period)
-        x = self._spline(tau).T
-        return x[:, 0] if scalar else x
+        if np.ndim(t) == 0:  # the same polynomial pieces, without the vector machinery
+            sp = self._spline
+            tau = self.t0 + np.mod(float(t) - self.t0, self.period)
+            i = min(max(int(np.searchsorted(sp.x, tau, side="right")) - 1, 0), sp.x.size - 2)
+            d = tau - sp.x[i]
+            c = sp.c[:, i, :]
+            return ((c[0] * d + c[1]) * d + c[2]) * d + c[3]
+        tau = self.t0 + np.mod(np.asarray(t, dtype=float).ravel() - self.t0, self.period)
+        return self._spline(tau).T
 
     @property
-    def is_stable(self) -> bool:
-        """True when every multiplier lies inside the unit circle."""
-        return bool(np.all(self.exponents.real < 0))
+    def is_stable(self) -> CallableFlag:
+        """``is_stable()``: True when every multiplier lies strictly inside the unit circle.
+
+        A method, as :meth:`periodic_flight.LTPSystem.is_stable` (a multiplier on the circle
+        is not stable). The former property's use, the attribute as a bool, still answers,
+        with a DeprecationWarning.
+        """
+        return CallableFlag(bool(np.all(self.exponents.real < 0)), "PeriodicOrbit.is_stable")
 
     # ---- linearisation ----------------------------------------------------------------
     def linearize(self, inputs=None, *, name=None):

@@ -146,6 +146,8 @@ def test_mode_structure(dronefly_model, dronefly_hover, ltp_ad):
     for which in ("floquet", "averaged", "cycle_mean"):
         assert result.has_reference_structure(which), (which, result)
     assert not result.is_stable()
+    with pytest.warns(DeprecationWarning, match="StabilityAnalysis.is_stable is a method now"):
+        assert not result.is_stable  # the former property, still answering
     osc, fast, slow = result.modes["floquet"]
     assert osc.growing and osc.period_wingbeats > 10
     assert fast.value.real < slow.value.real < 0

@@ -8,7 +8,7 @@ actuator whose effectiveness varies over the cycle,
 and the cost is J = ∫ (q² + 0.1 v² + F²) dt. Two designs:
 
 * "averaged": control.lqr on the averaged LTI model (pf.average), the constant gain then
-  applied to the periodic plant;
+  applied to the periodic plant (control.feedback(sys, K): the closed loop is an LTPSystem);
 * "periodic": pf.periodic_lqr on the LTP plant, the T-periodic gain K(t).
 
 The script prints the closed-loop Floquet exponents and the cost from x0 = (1, 0) of each
@@ -58,8 +58,7 @@ def main(out: Path):
     print("open-loop Floquet exponents:", np.round(sys.poles(), 4))
     # ---- design 1: LQR on the averaged model ----------------------------------------------
     K_avg, _, E_avg = control.lqr(pf.average(sys), Q, R)
-    closed_avg = pf.ltp(lambda t: sys.A(t) - sys.B(t) @ K_avg, sys.B, period=T,
-                        states=sys.state_labels, inputs=sys.input_labels, name="averaged-LQR")
+    closed_avg = control.feedback(sys, K_avg)  # an LTPSystem again: A(t) - B(t) K_avg
     rho_avg = closed_avg.poles()
     # ---- design 2: periodic LQR -----------------------------------------------------------
     res = periodic_lqr(sys, Q, R)

@@ -62,7 +62,8 @@ R = np.eye(4)
 CASES = {"gust δu(0) = 0.1": np.array([0.1, 0.0, 0.0, 0.0]),
          "pitch δθ(0) = 0.2": np.array([0.0, 0.0, 0.0, 0.2])}
 #: solve_ivp settings of the nonlinear runs.
-NONLINEAR = {"solve_ivp_method": "LSODA", "solve_ivp_kwargs": {"rtol": 1e-8, "atol": 1e-11}}
+#: (1e-7: a hundred thousand times below the LTP-nonlinear gaps it shows)
+NONLINEAR = {"solve_ivp_method": "LSODA", "solve_ivp_kwargs": {"rtol": 1e-7, "atol": 1e-10}}
 SAMPLES = 40  # output samples per wingbeat
 
 
@@ -75,6 +76,7 @@ class Design:
     sampled: bool           # True: δp = −K_d δx(kT) held on [kT, (k+1)T)
     exponents: np.ndarray   # closed-loop Floquet exponents on the LTP plant
     predicted: np.ndarray | None = None  # what the design model predicts (averaged design)
+    loop: object = None     # a continuous design's closed loop on the LTP plant (LTPSystem)
 
 
 def _progress(msg, t0=[time.perf_counter()]):  # noqa: B006 (one clock for the run)
@@ -131,9 +133,7 @@ def simulate_ltp(sys, design, t, x0):
     if design is None:
         return pf.initial_response(sys, t, x0).states, np.zeros((sys.ninputs, t.size))
     if not design.sampled:
-        loop = ct.feedback(sys, design.gain if isinstance(design.gain, pf.PeriodicMatrix)
-                           else design.gain(0.0))
-        x = pf.initial_response(loop, t, x0).states
+        x = pf.initial_response(design.loop, t, x0).states
         return x, -np.einsum("kij,jk->ik", design.gain(t), x)
     return _held(lambda tk, u, xk: pf.forced_response(sys, tk, u, xk).states,
                  design.gain, sys.period, t, x0)
@@ -198,21 +198,22 @@ def main(out: Path, horizon: int = 6):
     model = FlightModel(load_insect("hawkmoth"), QuasiSteady())
     tr = hover(model, out / "hawkmoth_hover.json")
     _progress(f"hover: {tr.describe()}")
-    sys = linearize(model, tr)
+    sys = linearize(model, tr, jit=True)  # A(t), B(t) compiled: many evaluations follow
     avg = averaged_model(model, tr)
     rho_open = pf.floquet(sys).exponents
     _progress(f"open-loop Floquet exponents {np.round(rho_open, 4)}; averaged-model "
               f"eigenvalues {np.round(np.linalg.eigvals(avg.A), 4)}")
     # ---- designs ----------------------------------------------------------------------
     K_avg, _, E_avg = ct.lqr(avg, Q, R)
-    rho_avg = pf.floquet(ct.feedback(sys, K_avg)).exponents
+    loop_avg = ct.feedback(sys, K_avg)  # an LTPSystem: A(t) - B(t) K_avg
+    rho_avg = pf.floquet(loop_avg).exponents
     _progress("averaged LQR designed")
     res = pf.periodic_lqr(sys, Q, R)
     _progress(f"periodic LQR designed (dense accuracy {res.dense_error:.1e})")
     K_d, rho_lift, _ = lifted_lqr(sys, Q, R)
     _progress("lifted LQR designed")
-    designs = [Design("averaged LQR", constant_gain(K_avg), False, rho_avg, E_avg),
-               Design("periodic LQR", res.gain, False, res.exponents),
+    designs = [Design("averaged LQR", constant_gain(K_avg), False, rho_avg, E_avg, loop_avg),
+               Design("periodic LQR", res.gain, False, res.exponents, None, res.closed_loop),
                Design("lifted LQR", K_d, True, rho_lift)]
     print("\nclosed-loop Floquet exponents on the LTP plant (per wingbeat):")
     print(f"  {'open loop':<14} {np.round(np.sort_complex(rho_open), 4)}")
@@ -243,6 +244,9 @@ def main(out: Path, horizon: int = 6):
                 rows.append(row)
             _progress(f"{case}: {name} simulated")
     _print_table(rows, horizon)
+    for case, x0 in CASES.items():
+        print(f"  periodic LQR, {case}: x0ᵀP(0)x0 = {res.cost(x0):.4g} (the optimum over an "
+              "infinite horizon on the LTP plant)")
     # ---- outputs ----------------------------------------------------------------------
     out.mkdir(parents=True, exist_ok=True)
     (out / "hover_control.json").write_text(json.dumps({
@@ -250,12 +254,13 @@ def main(out: Path, horizon: int = 6):
         "exponents": {"open loop": _c(rho_open), **{d.name: _c(d.exponents) for d in designs},
                       "averaged LQR, predicted": _c(E_avg)},
         "table": rows}, indent=1))
-    figs = [_exponent_figure(rho_open, designs), _response_figure(t, runs),
+    figs = [_exponent_figure(rho_open, designs), _response_figure(t, runs, sys.input_labels),
             _gain_figure(sys, res, K_avg, K_d)]
     for fig, stem in zip(figs, ("exponents", "responses", "gains")):
         path = out / f"hover_control_{stem}.png"
         fig.savefig(path, dpi=130)
         _progress(f"saved {path}")
+    _progress(f"done; CPU {time.process_time():.0f} s")
     return rows
 
 
@@ -293,7 +298,7 @@ def _exponent_figure(rho_open, designs):
     return fig
 
 
-def _response_figure(t, runs):
+def _response_figure(t, runs, inputs):
     cases = list(CASES)
     names = ["open loop", "averaged LQR", "periodic LQR", "lifted LQR"]
     fig, axes = plt.subplots(len(cases), 3, figsize=(12, 6.5), sharex=True,
@@ -314,8 +319,10 @@ def _response_figure(t, runs):
                 big = np.argmax(np.abs(u_l).max(axis=1))
                 axes[i, 2].plot(t, np.degrees(u_l[big]), "--", color=color, lw=1)
                 if u_n is not None:
-                    axes[i, 2].plot(t, np.degrees(u_n[big]), "-", color=color, lw=1.4)
+                    axes[i, 2].plot(t, np.degrees(u_n[big]), "-", color=color, lw=1.4,
+                                    label=f"{name}: {inputs[big]}")
         axes[i, 2].set_ylabel("largest input (deg)")
+        axes[i, 2].legend(fontsize="small")
         axes[i, 0].set_title(case, loc="left", fontsize="medium")
     for ax in axes[-1]:
         ax.set_xlabel("t / T (wingbeats)")

@@ -68,7 +68,8 @@ def test_simulated_cost_of_an_lqr_loop_is_the_riccati_cost(example):
     Q, R = np.diag([1.0, 0.3, 0.5, 2.0]), np.eye(1)
     K, S, _ = ct.lqr(G, Q, R)
     plant = pf.ltp(G, period=1.0)
-    design = example.Design("lqr", example.constant_gain(K), False, np.zeros(4))
+    design = example.Design("lqr", example.constant_gain(K), False, np.zeros(4),
+                            loop=ct.feedback(plant, K))
     t = np.linspace(0.0, 30.0, 6001)
     x0 = np.array([1.0, -0.5, 0.3, 0.2])
     x, u = example.simulate_ltp(plant, design, t, x0)

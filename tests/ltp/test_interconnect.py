@@ -142,6 +142,22 @@ def test_lti_first_operand_and_interconnect_of_lti_only():
                                np.sort(ct.feedback(K, G).poles()), atol=1e-12)
 
 
+def test_lti_first_feedback_is_python_controls_interconnection_named_by_keywords():
+    """ct.feedback(K, P) dispatches on K (StateSpace.feedback): a general
+    InterconnectedSystem with numbered signals. Names come from ct.feedback's keywords; pf.ltp
+    and the analyses take it; its exponents are those of ct.feedback(P, K) (the same loop)."""
+    P, K = plant(), controller()
+    ic = ct.feedback(K, P)
+    assert type(ic) is ct.InterconnectedSystem and ic.input_labels == ["u[0]"]
+    named = ct.feedback(K, P, inputs=["pos_ref"], outputs=["F"])
+    assert named.input_labels == ["pos_ref"] and named.output_labels == ["F"]
+    converted = pf.ltp(named)
+    assert isinstance(converted, pf.LTPSystem) and converted.input_labels == ["pos_ref"]
+    ref = np.sort_complex(pf.floquet(ct.feedback(P, K)).exponents)
+    for loop in (ic, converted):
+        assert np.abs(np.sort_complex(pf.floquet(loop).exponents) - ref).max() < 1e-9
+
+
 def test_parts_that_are_neither_ltp_nor_lti():
     P = plant()
     nl = ct.nlsys(lambda t, x, u, params: -x + u ** 3, None, inputs="pos", outputs="F",

@@ -94,3 +94,11 @@ def test_is_stable_is_a_method_and_the_former_property_use_warns(orbit):
         assert orbit.is_stable
     with pytest.warns(DeprecationWarning):
         assert orbit.is_stable == True  # noqa: E712 (the former property compared)
+
+
+def test_scalar_orbit_evaluation_is_the_vector_one_to_the_last_bit(orbit):
+    """The scalar fast path sums the same polynomial piece in PPoly's order."""
+    t = np.concatenate([np.random.default_rng(3).uniform(-30.0, 30.0, 500), orbit.timepts,
+                        [orbit.t0 + orbit.period, orbit.t0 - orbit.period]])
+    scalar = np.column_stack([orbit.orbit(float(ti)) for ti in t])
+    assert np.array_equal(scalar, orbit.orbit(t))

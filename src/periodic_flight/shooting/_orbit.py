@@ -142,13 +142,15 @@ class PeriodicOrbit:
         -------
         ndarray, shape (n,) or (n, nt)
         """
-        if np.ndim(t) == 0:  # the same polynomial pieces, without the vector machinery
+        if np.ndim(t) == 0:
+            # the same polynomial piece without the vector machinery, summed in the order
+            # of scipy's PPoly (ascending powers), so that both paths agree to the last bit
             sp = self._spline
             tau = self.t0 + np.mod(float(t) - self.t0, self.period)
             i = min(max(int(np.searchsorted(sp.x, tau, side="right")) - 1, 0), sp.x.size - 2)
             d = tau - sp.x[i]
             c = sp.c[:, i, :]
-            return ((c[0] * d + c[1]) * d + c[2]) * d + c[3]
+            return ((c[3] + c[2] * d) + c[1] * (d * d)) + c[0] * ((d * d) * d)
         tau = self.t0 + np.mod(np.asarray(t, dtype=float).ravel() - self.t0, self.period)
         return self._spline(tau).T
 

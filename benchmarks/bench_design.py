@@ -1,7 +1,7 @@
 """Controller design on the real plant: periodic LQR/LQG of the hawkmoth hover (issue 13).
 
 The plant is the LTP model of the quasi-steady hawkmoth hover (``flight.linearize`` of
-``flight.trim(model, nearest=True)``): 4 states (u, w, q, θ), A(t) and B(t) CasADi functions
+``flight.nearest_hover(model)``): 4 states (u, w, q, θ), A(t) and B(t) CasADi functions
 evaluated along the orbit, period one wingbeat. Measured, each against a baseline in the
 same run:
 
@@ -42,10 +42,10 @@ def _timed(fn):
 def hawkmoth():
     """The model and its hover (nearest hover: the hawkmoth's data fall short of its weight)."""
     from periodic_flight.aero import QuasiSteady
-    from periodic_flight.flight import FlightModel, load_insect, trim
+    from periodic_flight.flight import FlightModel, load_insect, nearest_hover
 
     model = FlightModel(load_insect("hawkmoth"), QuasiSteady())
-    return model, trim(model, nearest=True)
+    return model, nearest_hover(model)
 
 
 def _gain_by_reintegration(res, sys, R, t):

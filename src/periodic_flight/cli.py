@@ -38,14 +38,47 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def user_errors() -> tuple:
+    """The exception classes that mean a user's mistake (bad data, no hover, a bad path).
+
+    The command prints them as one ``error:`` line on stderr with exit status 2; anything
+    else is a defect of the package and keeps its traceback.
+    """
+    from .cfd import CFDError
+    from .ltp import TransitionError
+    from .shooting import ShootingError
+
+    # ValueError covers InsectDataError, TabulatedDataError, UnicodeDecodeError and bad
+    # arguments; OSError a missing file or an output folder that cannot be written
+    return (ValueError, OSError, ShootingError, CFDError, TransitionError)
+
+
+def one_line(exc: BaseException) -> str:
+    """``exc``'s message on one line (its hint, if any, after a ``;``)."""
+    text = str(exc) if str(exc) else type(exc).__name__
+    if isinstance(exc, OSError) and exc.filename is not None and exc.strerror:
+        text = f"{exc.filename}: {exc.strerror}"
+    return "; ".join(part.strip() for part in text.splitlines() if part.strip())
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; return the exit status."""
+    """Run the command line; return the exit status.
+
+    A user's error (:func:`user_errors`) is one ``error:`` line on stderr and status 2.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
-    return int(args.func(args) or 0)
+    try:
+        return int(args.func(args) or 0)
+    except user_errors() as exc:
+        print(f"error: {one_line(exc)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -22,6 +22,8 @@ each stage branches once, inside, on what the model declares:
 
 from __future__ import annotations
 
+import math
+import os
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -32,9 +34,11 @@ import numpy as np
 from .._frozen import frozen_mapping
 from ..ltp import average
 from ._averaged import averaged_model
-from ._bode import bode_plot, bode_stage
+from ._bode import HTF_RTOL, bode_plot, bode_stage
 from ._disturbance import case_letter, disturbance_responses
-from ._eom import FlightModel
+from ._eom import KINEMATIC_PARAMETERS, FlightModel
+from ._hover import STANDARD_FREE
+from ._hover_file import load_hover
 from ._insect import Insect, load_insect
 from ._linearize import linearize
 from ._nearest import nearest_hover
@@ -127,10 +131,15 @@ class FlightAnalysis:
 
     @property
     def hover_note(self) -> str:
-        """One line for every output: the standard trim, or the nearest hover and its change."""
+        """One line for every output: the standard trim, or the nearest hover and its change.
+
+        A hover given to :func:`analyze` that was trimmed with other kinematics or other free
+        parameters says which.
+        """
         n = self.nearest
         if n is None:
-            return "standard trim with the measured kinematics"
+            return _other_trim(self.model, self.trim) or \
+                "standard trim with the measured kinematics"
         lam = n.max_weight_fraction
         carried = "" if lam is None or not np.isfinite(lam) else (
             f"; with the measured kinematics the model carries at most {100 * lam:.2f} % of "
@@ -170,9 +179,29 @@ class FlightAnalysis:
         return write(self, out, figures=figures)
 
 
+def _other_trim(model, trim) -> str:
+    """How ``trim`` differs from the standard trim with the data's kinematics ('' if not)."""
+    data = model.parameters()
+    changed = [f"{k} {math.degrees(data[k]):.4g}° → {math.degrees(trim.params[k]):.4g}°"
+               for k in KINEMATIC_PARAMETERS
+               if k not in trim.free and k in trim.params
+               and not math.isclose(trim.params[k], data[k], rel_tol=1e-12, abs_tol=1e-15)]
+    if tuple(trim.free) == tuple(STANDARD_FREE) and not changed:
+        return ""
+    free = "" if tuple(trim.free) == tuple(STANDARD_FREE) else \
+        f"free parameters {', '.join(trim.free)}"
+    what = "; ".join(x for x in (free, ", ".join(changed)) if x)
+    return f"trim given to analyze, not the standard trim with the measured kinematics: {what}"
+
+
+#: Default wall-clock limit (s) of the trim with the unchanged kinematics in :func:`analyze`.
+MAX_TRIM_TIME = 30.0
+
+
 def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
             disturbances=_CASES, bode: bool = True, options: NumericOptions | None = None,
-            progress=None) -> FlightAnalysis:
+            progress=None, max_time: float | None = MAX_TRIM_TIME,
+            solver_progress=None) -> FlightAnalysis:
     """Trim, linearise and analyse the hover of one insect (flight-model §8–§12).
 
     Parameters
@@ -184,8 +213,10 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
         A name of :data:`AERO_MODELS` (``"quasi-steady"``, the default; ``"cfd"``:
         :class:`periodic_flight.cfd.SectionCFD`) or an aerodynamic model instance. A numeric
         (non-symbolic) model is trimmed by defect correction and linearised by ±Δ runs.
-    hover : TrimResult, optional
-        A hover of this model already computed (skips the trim).
+    hover : TrimResult, str or path, optional
+        A hover of this model already computed (skips the trim), or the ``orbit.npz`` or
+        ``summary.json`` of an earlier analysis of this insect and model (its hover is
+        checked to belong to them and re-solved from its root: the same numbers).
     nearest : bool, default True
         When a symbolic model cannot carry the weight with the measured kinematics, analyse
         the nearest hover (smallest relative change of Φ) instead of failing; it is reported.
@@ -200,6 +231,12 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
         defect correction's ``start`` ...).
     progress : callable, optional
         Called with a short message before each stage (e.g. ``print``).
+    max_time : float or None, default 30
+        Wall-clock limit (s) of the (symbolic) trim with the unchanged kinematics: an insect
+        whose dynamics are far faster than its wingbeat (one integration taking minutes)
+        ends with a :class:`TrimError` that says so instead of hanging. None: no limit.
+    solver_progress : callable, optional
+        Receives the shooting solver's line per Newton iteration of that trim.
 
     Returns
     -------
@@ -234,10 +271,15 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
     if not symbolic and nearest:
         notes.append("no nearest hover for numeric aerodynamic models: the defect-"
                      "correction trim raises TrimError if the hover does not exist")
-    if hover is None:
+    if isinstance(hover, (str, os.PathLike)):
+        say(f"{data.name}: hover read from {hover}")
+        hover = load_hover(hover, model)
+    elif hover is None:
         say(f"{data.name}: trim ({name}{'' if symbolic else ', by defect correction'})")
-        hover = (nearest_hover(model) if symbolic and nearest
-                 else trim(model, options=options, progress=progress))
+        hover = (nearest_hover(model, max_time=max_time, progress=solver_progress)
+                 if symbolic and nearest else
+                 trim(model, options=options, max_time=max_time,
+                      progress=solver_progress if symbolic else progress))
     watch.lap("trim")
     say(f"{data.name}: LTP model and Floquet analysis"
         + ("" if symbolic else f" (±Δ runs of {name})"))
@@ -260,6 +302,13 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
     if bode:
         say(f"{data.name}: Bode comparison")
         bode_info, bode_data = bode_stage(sys, avg)
+        rel = bode_info.get("htf_relative_truncation_estimate", 0.0)
+        if rel > HTF_RTOL:
+            notes.append(f"harmonic transfer of the Bode comparison: truncation-error estimate "
+                         f"{rel:.1e} of its largest block (above {HTF_RTOL:g}; A(t) has kinks "
+                         "at the stroke reversals, so its harmonics decay slowly): the LTP "
+                         "curves, the sidebands above all, are accurate to about that "
+                         "fraction of their peak; steps in them at high ω are this error")
         watch.lap("bode")
     return FlightAnalysis(insect=data, aero=name, model=model, trim=hover, sys=sys,
                           averaged=avg, cycle_mean=cmean, stability=stab,

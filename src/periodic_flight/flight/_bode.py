@@ -72,7 +72,7 @@ def bode_data(sys, averaged, omega) -> BodeData:
         warnings.simplefilter("ignore", HarmonicTruncationWarning)
         # 64 harmonics of the factors (512 samples): within 1e-6 of the adaptive choice
         # (2048 samples, 4x the cost) for the dronefly
-        H = harmonic_transfer(sub, omega, harmonics=1, padding=64)
+        H = harmonic_transfer(sub, omega, harmonics=1, padding=64, rtol=HTF_RTOL)
     return BodeData(sub, lti, H)
 
 
@@ -98,6 +98,11 @@ def bode_summary(data: BodeData) -> dict:
                                "max_sideband_over_peak_fundamental_db":
                                    float(20 * np.log10(side.max() / g00.max()))}
     return out
+
+
+#: Relative truncation-error estimate of the harmonic transfer above which analyze notes it
+#: (the threshold of :class:`~periodic_flight.ltp.HarmonicTruncationWarning`).
+HTF_RTOL = 1e-6
 
 
 def bode_stage(sys, averaged) -> tuple[dict, BodeData]:

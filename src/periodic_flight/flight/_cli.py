@@ -2,9 +2,11 @@
 
 ``periodic-flight insects`` lists the built-in insects with their main data (``--json``: the
 same as JSON). ``periodic-flight analyze INSECT [--aero quasi-steady] [--out DIR]`` trims the
-insect, builds the LTP and both LTI models, runs the Floquet analysis, the disturbance cases of
-§12 and the Bode comparison, prints a short table and writes ``summary.json``, ``report.md``,
-the figures (PNG) and ``orbit.npz`` to DIR.
+insect (or reuses ``--hover FILE``), builds the LTP and both LTI models, runs the Floquet
+analysis, the disturbance cases of §12 and the Bode comparison, prints a short table and writes
+``summary.json``, ``report.md``, the figures (PNG) and ``orbit.npz`` to DIR. DIR is checked
+before any work and filled all at once; errors are one line on stderr (status 2, see
+:func:`periodic_flight.cli.main`).
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 
 __all__ = ["register"]
 
@@ -50,10 +53,9 @@ def _insects(args: argparse.Namespace) -> int:
 def _analyze(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from ..cfd import CFDError
+    from .._staging import check_output_folder
     from ._analyze import analyze
     from ._registry import aero_model
-    from ._trim_result import TrimError
 
     cases = tuple(c for c in args.cases.split(",") if c) if args.cases else ()
     options = ({"cycle_tol": args.cfd_cycle_tol, "max_cycles": args.cfd_max_cycles}
@@ -62,21 +64,27 @@ def _analyze(args: argparse.Namespace) -> int:
         aero = aero_model(args.aero, **options)
     except ValueError as exc:
         which = " / ".join(f"--cfd-{k.replace('_', '-')}" for k in options) or "--aero"
-        print(f"error: {which}: {exc}")
+        print(f"error: {which}: {exc}", file=sys.stderr)
         return 2
-    try:
-        an = analyze(args.insect, aero=aero, nearest=not args.no_nearest,
-                     disturbances=cases, bode=not args.no_bode,
-                     progress=None if args.quiet else (lambda m: print(f"... {m}", flush=True)))
-    except (TrimError, CFDError, ValueError) as exc:
-        # no hover, a flow that does not become periodic, or a bad argument (--cases ...)
-        print(f"error: {exc}")
+    name = Path(str(args.insect)).stem if str(args.insect).endswith(".toml") else args.insect
+    out = Path(args.out) if args.out else Path("out") / "analyze" / name
+    check_output_folder(out, what="--out")  # before the (long) analysis
+    if not args.max_time >= 0 or math.isinf(args.max_time):
+        print(f"error: --max-time: expected a number of seconds (0 for no limit), got "
+              f"{args.max_time:g}", file=sys.stderr)
         return 2
+    say = None if args.quiet else (lambda m: print(f"... {m}", flush=True))
+    solver = (lambda m: print(f"    {m}", flush=True)) if args.verbose else None
+    an = analyze(args.insect, aero=aero, hover=args.hover, nearest=not args.no_nearest,
+                 disturbances=cases, bode=not args.no_bode, progress=say,
+                 max_time=args.max_time or None, solver_progress=solver)
     name = Path(str(args.insect)).stem if str(args.insect).endswith(".toml") else args.insect
     out = Path(args.out) if args.out else Path("out") / "analyze" / name
     paths = an.write(out, figures=not args.no_figures)
     s = json.loads(paths["summary.json"].read_text(encoding="utf-8"))
     print(f"{an.insect.name} ({an.aero}): {an.hover_note}")
+    for note in an.notes:
+        print(f"  note: {note}")
     t = s["trim"]
     print(f"  trim: alpha_d {t['alpha_d_deg']:.2f} deg, alpha_u {t['alpha_u_deg']:.2f} deg, "
           f"phi_bar {t['phi_bar_deg']:.2f} deg (residual {t['residual']:.1e})")
@@ -102,6 +110,7 @@ def _analyze(args: argparse.Namespace) -> int:
 
 def register(subparsers) -> None:
     """Add the flight commands to ``subparsers``."""
+    from ._analyze import MAX_TRIM_TIME
     from ._registry import AERO_MODELS
 
     p = subparsers.add_parser("insects", help="list the built-in insects",
@@ -131,5 +140,13 @@ def register(subparsers) -> None:
                    help="fail instead of using the nearest hover when the trim does not exist")
     a.add_argument("--no-bode", action="store_true", help="skip the Bode comparison")
     a.add_argument("--no-figures", action="store_true", help="write no PNG figures")
+    a.add_argument("--hover", default=None, metavar="FILE",
+                   help="reuse the hover of an earlier run of this insect and model (its "
+                        "orbit.npz or summary.json) instead of trimming")
+    a.add_argument("--max-time", type=float, default=MAX_TRIM_TIME, metavar="SECONDS",
+                   help="wall-clock limit of the trim with the measured kinematics "
+                        f"(default {MAX_TRIM_TIME:g}; 0 for none)")
     a.add_argument("--quiet", action="store_true", help="no progress messages")
+    a.add_argument("--verbose", action="store_true",
+                   help="also the solver's line per Newton iteration of the trim")
     a.set_defaults(func=_analyze)

@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from .._frozen import thawed
+from .._staging import staged_folder
+from ._hover_file import hover_record, summary_record
 from ._stability import LABELS, identify_modes
 
 try:  # Python 3.11+
@@ -108,6 +110,7 @@ def summary(an) -> dict:
         "disturbances": {k: r.to_dict() for k, r in an.disturbances.items()},
         "bode": thawed(an.bode),
         "notes": list(an.notes),
+        "hover_record": summary_record(an),
         "timing_s": {k: float(v) for k, v in an.timing_s.items()},
         "wingbeat_period_s": float(an.model.scales.time),
     }
@@ -117,6 +120,10 @@ def summary(an) -> dict:
 def write(an, out, *, figures: bool = True) -> dict:
     """Write ``summary.json``, ``report.md``, ``orbit.npz`` and the PNG figures of ``an``.
 
+    The files are written to a temporary folder beside ``out`` and moved into ``out`` only
+    when all are written (a failure leaves ``out`` as it was). ``summary.json`` and the
+    report's timing table both include the figures' time, so their totals agree.
+
     Returns
     -------
     dict
@@ -125,32 +132,32 @@ def write(an, out, *, figures: bool = True) -> dict:
     import matplotlib.pyplot as plt
 
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = {}
-    start = time.perf_counter()
-    if figures:
-        for stem, fig in an.figures().items():
-            paths[stem] = out / f"{stem}.png"
-            fig.savefig(paths[stem], dpi=110)
-            plt.close(fig)
-    data = summary(an)  # the written one also times the figures
-    data["timing_s"]["figures"] = time.perf_counter() - start
-    data["timing_s"]["total"] += data["timing_s"]["figures"]
-    tr = an.trim
-    paths["orbit.npz"] = out / "orbit.npz"
-    np.savez(paths["orbit.npz"], t=np.asarray(tr.timepts), states=np.asarray(tr.states),
-             state_names=np.array(["u", "w", "q", "theta"]),
-             aero_loads=np.asarray(tr.aero_loads),
-             inertial_loads=np.asarray(tr.inertial_loads),
-             monodromy=np.asarray(an.stability.floquet.monodromy),
-             params=np.array([tr.params[k] for k in sorted(tr.params)]),
-             param_names=np.array(sorted(tr.params)))
-    paths["summary.json"] = out / "summary.json"
-    paths["summary.json"].write_text(json.dumps(data, indent=2) + "\n",
-                                     encoding="utf-8")
-    paths["report.md"] = out / "report.md"
-    paths["report.md"].write_text(report(an), encoding="utf-8")
-    return paths
+    names = {}
+    with staged_folder(out) as tmp:
+        start = time.perf_counter()
+        if figures:
+            for stem, fig in an.figures().items():
+                names[stem] = f"{stem}.png"
+                fig.savefig(tmp / names[stem], dpi=110)
+                plt.close(fig)
+        data = summary(an)  # the written one also times the figures
+        data["timing_s"]["figures"] = time.perf_counter() - start
+        data["timing_s"]["total"] += data["timing_s"]["figures"]
+        tr = an.trim
+        names["orbit.npz"] = "orbit.npz"
+        np.savez(tmp / "orbit.npz", t=np.asarray(tr.timepts), states=np.asarray(tr.states),
+                 state_names=np.array(["u", "w", "q", "theta"]),
+                 aero_loads=np.asarray(tr.aero_loads),
+                 inertial_loads=np.asarray(tr.inertial_loads),
+                 monodromy=np.asarray(an.stability.floquet.monodromy),
+                 params=np.array([tr.params[k] for k in sorted(tr.params)]),
+                 param_names=np.array(sorted(tr.params)),
+                 **hover_record(an))
+        names["summary.json"] = "summary.json"
+        (tmp / "summary.json").write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
+        names["report.md"] = "report.md"
+        (tmp / "report.md").write_text(report(an, timing=data["timing_s"]), encoding="utf-8")
+    return {kind: out / name for kind, name in names.items()}
 
 
 def _fmt_root(v) -> str:
@@ -171,8 +178,12 @@ def _paper_modes(values) -> dict:
     return _by_mode(identify_modes(full, 1.0))
 
 
-def report(an) -> str:
-    """The Markdown report of a :class:`FlightAnalysis`: ours beside the paper's, gaps said."""
+def report(an, *, timing=None) -> str:
+    """The Markdown report of a :class:`FlightAnalysis`: ours beside the paper's, gaps said.
+
+    ``timing`` (stage → s, with ``total``) replaces ``an.timing_s`` in the timing table
+    (:func:`write` passes the one of ``summary.json``, which includes the figures).
+    """
     s = summary(an)
     paper = paper_results(an.insect.name)
     tr, st = an.trim, an.stability
@@ -272,7 +283,10 @@ def report(an) -> str:
     L += ["## Gaps to the paper and their reasons", ""]
     L += _gaps(an, paper, pap_f, ours_f)
     L += ["", "## Timing", "", "| stage | wall time (s) |", "|---|---|"]
-    L += [f"| {k} | {v:.2f} |" for k, v in an.timing_s.items()]
+    timing = dict(an.timing_s if timing is None else timing)
+    total = timing.pop("total", sum(timing.values()))
+    L += [f"| {k} | {v:.2f} |" for k, v in timing.items()]
+    L += [f"| total | {total:.2f} |"]
     L += ["", f"Paper: {paper.get('source', 'n/a')}. {paper.get('notes', '')}", ""]
     return "\n".join(L)
 

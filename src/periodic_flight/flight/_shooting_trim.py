@@ -22,6 +22,7 @@ import numpy as np
 
 from .._memo import memo, memo_store
 from ..shooting import ShootingError
+from ..shooting._newton import TIME_LIMIT
 from ._capacity import max_weight_fraction
 from ._eom import KINEMATIC_PARAMETERS, FlightModel
 from ._hover import (
@@ -60,11 +61,20 @@ def held_body_guess(model: FlightModel, free=STANDARD_FREE, fixed: Mapping | Non
     return np.array(hb.x0(k), dtype=float).ravel(), {name: sol[name] for name in free}
 
 
+def timed_out(exc: ShootingError) -> bool:
+    """Whether a shooting failure was its wall-clock limit (no diagnosis is worth its time)."""
+    return TIME_LIMIT in exc.message
+
+
 def shooting_trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | None = None,
                   x0=None, params: Mapping | None = None, method: str = "single",
                   integrator: str = "cvodes", tol: float = 1e-10, bounds="default",
-                  diagnose: bool = True) -> TrimResult:
+                  diagnose: bool = True, max_time: float | None = None,
+                  progress=None) -> TrimResult:
     """The hover of a symbolic model by shooting (arguments of :func:`trim`).
+
+    ``max_time`` (s) limits each orbit solve (a time-out skips the weight diagnosis);
+    ``progress`` receives the solver's line per Newton iteration.
 
     Raises
     ------
@@ -101,7 +111,8 @@ def shooting_trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | No
         # max weight fraction decides whether a (bounded) search is worth it.
         prob = orbit_problem(model, hp.free, method=method, integrator=integrator, tol=tol,
                              bounds=box)
-        orbit = prob.solve(x_guess, params=guess, fixed=fixed_values, fallback=fallback)
+        orbit = prob.solve(x_guess, params=guess, fixed=fixed_values, fallback=fallback,
+                           max_time=max_time, progress=progress)
         if default_guess and box is None:
             memo_store(model)[last_key] = (np.array(orbit.x0), dict(orbit.params))
         return orbit
@@ -147,6 +158,8 @@ def shooting_trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | No
                 inside = all(lo <= orbit.params[k] <= hi for k, (lo, hi) in box.items())
             except ShootingError as exc:
                 inside = False
+                if timed_out(exc):
+                    raise error(exc, None, None) from exc
                 if diagnose:
                     lam, info = weight_fraction()
                     if lam < 1.0 - _CARRIES:
@@ -158,6 +171,6 @@ def shooting_trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | No
     except TrimError:
         raise
     except ShootingError as exc:
-        lam, info = weight_fraction() if diagnose else (None, None)
+        lam, info = weight_fraction() if diagnose and not timed_out(exc) else (None, None)
         raise error(exc, lam, info) from exc
     return trim_result(model, hp, orbit, fixed_values)

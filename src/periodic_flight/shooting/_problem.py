@@ -24,6 +24,8 @@ from __future__ import annotations
 import contextlib
 import io
 import math
+import signal
+import threading
 import time
 import warnings
 
@@ -472,7 +474,8 @@ class PeriodicOrbitProblem:
         return c
 
     # ---- solve -------------------------------------------------------------------------
-    def solve(self, x0=None, *, params=None, fixed=None, guess=None, fallback=True):
+    def solve(self, x0=None, *, params=None, fixed=None, guess=None, fallback=True,
+              max_time=None, progress=None):
         """Solve from a new guess (the functions are not rebuilt).
 
         Parameters
@@ -489,6 +492,9 @@ class PeriodicOrbitProblem:
             continuation).
         fallback : bool, default True
             Without bounds, try ipopt when Newton fails; ``False`` raises at once.
+        max_time, progress : optional
+            This solve's wall-clock limit (s) and progress callable, in place of the
+            problem's (a problem built once and re-solved under different guards).
 
         Returns
         -------
@@ -507,7 +513,18 @@ class PeriodicOrbitProblem:
         finer steps.
         """
         z0, c = self._initial(x0, params, fixed, guess)
-        return self._solve_z(z0, c, fallback)
+        if max_time is None and progress is None:
+            return self._solve_z(z0, c, fallback)
+        if max_time is not None and not (float(max_time) > 0 and math.isfinite(max_time)):
+            raise ValueError(f"max_time: expected a positive number of seconds (or None for "
+                             f"no limit), got {max_time!r}")
+        saved = self.max_time, self.progress
+        try:
+            self.max_time = saved[0] if max_time is None else float(max_time)
+            self.progress = saved[1] if progress is None else progress
+            return self._solve_z(z0, c, fallback)
+        finally:
+            self.max_time, self.progress = saved
 
     def _solve_z(self, z0, c, fallback=True):
         """Solve from the unknowns z0 with fixed parameters c (warm starts, continuation).
@@ -526,7 +543,11 @@ class PeriodicOrbitProblem:
         lbx, ubx = self._box()
         deadline = None if self.max_time is None else time.monotonic() + self.max_time
         for attempt in range(_RK_REFINEMENTS + 1):  # "rk": refine until its error meets tol
-            root = self._root(z0, c, lbx, ubx, fallback, deadline)
+            try:
+                with _alarm(deadline):
+                    root = self._root(z0, c, lbx, ubx, fallback, deadline)
+            except _Deadline:
+                self._time_out(f"{TIME_LIMIT} reached during an integration", [])
             if self.integrator != "rk":
                 break
             err = float(np.array(self._residual(root.z, c)[1]).item())
@@ -555,6 +576,11 @@ class PeriodicOrbitProblem:
             if root.converged:
                 return self._accept(root, "newton", history, c)
             reasons.append(f"Newton: {root.reason}")
+            if deadline is not None and time.monotonic() > deadline:
+                # an integration cut by the alarm looks like an integrator failure
+                root.reason = (root.reason if root.reason.startswith(TIME_LIMIT) else
+                               f"{TIME_LIMIT} reached after {root.iterations} Newton "
+                               "iteration(s)")
             if root.reason.startswith(TIME_LIMIT):
                 self._time_out(root.reason, history)
             if root.G is None or not fallback:  # ipopt cannot start where Newton could not
@@ -662,6 +688,38 @@ class PeriodicOrbitProblem:
         n = self.spec.nx
         F = np.array(F).reshape(n, count, n).transpose(1, 0, 2)
         return X.reshape(n, count).T, F
+
+
+class _Deadline(Exception):
+    """Raised by the wall-clock alarm of :func:`_alarm` (inside CasADi: a failed call)."""
+
+
+@contextlib.contextmanager
+def _alarm(deadline):
+    """Interrupt a long integration at ``deadline`` (:func:`time.monotonic` time).
+
+    Newton tests the deadline between evaluations; one evaluation (an integration over a
+    period with its sensitivities) can itself take minutes when the dynamics are far faster
+    than the period. In the main thread, where signals can be delivered, a timer raises
+    :class:`_Deadline` at the deadline and every 0.5 s after it: inside CasADi the call fails
+    (evaluate returns None), in Python code the exception ends the solve.
+    """
+    usable = (deadline is not None and hasattr(signal, "setitimer")
+              and threading.current_thread() is threading.main_thread())
+    if not usable:
+        yield
+        return
+
+    def ring(signum, frame):
+        raise _Deadline
+
+    previous = signal.signal(signal.SIGALRM, ring)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, max(deadline - time.monotonic(), 1e-3), 0.5)
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, previous)
 
 
 @contextlib.contextmanager

@@ -146,3 +146,107 @@ def test_aero_models_by_name():
         assert aero_model(name).name == name
     with pytest.raises(ValueError, match="aero="):
         aero_model("no-such-model")
+
+
+def test_report_timing_sums_like_the_summary(analysis, tmp_path):
+    # issue 15: the report's table summed to 118.6 s while summary.json said 140.7 s (the
+    # figures were timed in one and not the other)
+    paths = analysis.write(tmp_path, figures=True)
+    s = json.loads(paths["summary.json"].read_text())
+    rows = {}
+    for line in paths["report.md"].read_text().split("## Timing")[1].splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if len(cells) == 2 and cells[1].replace(".", "").isdigit():
+            rows[cells[0]] = float(cells[1])
+    assert set(rows) == set(s["timing_s"])
+    assert rows["total"] == pytest.approx(s["timing_s"]["total"], abs=0.006)
+    stages = sum(v for k, v in rows.items() if k != "total")
+    assert stages == pytest.approx(rows["total"], rel=0.02, abs=0.05)
+
+
+def test_a_failed_write_leaves_nothing(analysis, tmp_path, monkeypatch):
+    from periodic_flight.flight import _report
+
+    out = tmp_path / "df"
+
+    def broken(an, **kw):
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(_report, "report", broken)
+    with pytest.raises(RuntimeError, match="disk full"):
+        analysis.write(out, figures=False)
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+    # an earlier result in the folder stays whole
+    monkeypatch.undo()
+    analysis.write(out, figures=False)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    monkeypatch.setattr(_report, "report", broken)
+    with pytest.raises(RuntimeError):
+        analysis.write(out, figures=False)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["df"]
+
+
+def test_output_folder_checks(tmp_path):
+    from periodic_flight._staging import check_output_folder
+
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    with pytest.raises(ValueError, match="existing file"):
+        check_output_folder(afile)
+    with pytest.raises(ValueError, match="is a file, so no folder"):
+        check_output_folder(afile / "sub" / "deeper")
+    assert check_output_folder(tmp_path / "new" / "dir") == tmp_path / "new" / "dir"
+    assert not (tmp_path / "new").exists()  # checking creates nothing
+
+
+def test_hover_note_for_a_hover_at_other_kinematics(dronefly_model, dronefly_hover):
+    # issue 15: a hover trimmed at a changed stroke amplitude was reported as "standard
+    # trim with the measured kinematics"
+    from periodic_flight.flight import trim
+
+    phi = dronefly_model.insect.kinematics.stroke_amplitude
+    other = trim(dronefly_model, fixed={"stroke_amplitude": 1.02 * phi},
+                 x0=dronefly_hover.x0, params={k: dronefly_hover.params[k]
+                                               for k in dronefly_hover.free})
+    an = analyze(dronefly_model, hover=other, disturbances=(), bode=False)
+    assert "standard trim with the measured kinematics" not in an.hover_note.replace(
+        "not the standard trim with the measured kinematics", "")
+    assert "stroke_amplitude 107.1° → 109.2°" in an.hover_note
+    assert an.hover_note in an.report() and an.summary()["hover"] == an.hover_note
+
+
+def test_hover_from_an_earlier_run(analysis, dronefly_model, tmp_path):
+    """issue 14 item 5: analyze(..., hover=FILE) gives the numbers of the run that wrote it."""
+    from periodic_flight.aero import QuasiSteady
+    from periodic_flight.flight import FlightModel, load_insect
+
+    paths = analysis.write(tmp_path, figures=False)
+    for kind in ("orbit.npz", "summary.json"):
+        again = analyze(dronefly_model, hover=str(paths[kind]), disturbances=(), bode=False)
+        assert again.trim.iterations == 0  # Newton stopped on the stored root
+        np.testing.assert_allclose(again.trim.x0, analysis.trim.x0, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(again.stability.exponents, analysis.stability.exponents,
+                                   rtol=0, atol=1e-9)
+        np.testing.assert_allclose(again.stability.averaged_eigenvalues,
+                                   analysis.stability.averaged_eigenvalues, rtol=0, atol=1e-9)
+        assert again.hover_note == analysis.hover_note
+    with pytest.raises(ValueError, match="not of 'hawkmoth'"):
+        analyze("hawkmoth", hover=paths["orbit.npz"], disturbances=(), bode=False)
+    other = FlightModel(load_insect("dronefly"), QuasiSteady(munk_moment=False))
+    with pytest.raises(ValueError, match="other insect data or model settings"):
+        analyze(other, hover=paths["summary.json"], disturbances=(), bode=False)
+    with pytest.raises(FileNotFoundError, match="not found"):
+        analyze(dronefly_model, hover=tmp_path / "nothing.npz")
+    (tmp_path / "bad.json").write_text("[1, 2]")
+    with pytest.raises(ValueError, match="no 'hover_record'"):
+        analyze(dronefly_model, hover=tmp_path / "bad.json")
+
+
+def test_truncation_warning_is_surfaced(analysis):
+    # issue 15: the harmonic-transfer truncation estimate (1e-3 here) was in no output
+    rel = analysis.bode["htf_relative_truncation_estimate"]
+    assert rel > 1e-6
+    notes = [n for n in analysis.notes if "truncation-error estimate" in n]
+    assert len(notes) == 1 and f"{rel:.1e}" in notes[0]
+    assert notes[0] in analysis.report() and notes[0] in analysis.summary()["notes"]

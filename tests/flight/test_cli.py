@@ -1,4 +1,8 @@
 import json
+import time
+from importlib import resources
+
+import pytest
 
 from periodic_flight.cli import main
 
@@ -32,11 +36,13 @@ def test_analyze_writes_the_outputs(tmp_path, capsys):
     assert not list(out.glob("*.png"))
 
 
-def test_analyze_without_nearest_hover_fails_plainly(capsys):
+def test_analyze_without_nearest_hover_fails_plainly(tmp_path, capsys):
     # the quasi-steady hawkmoth cannot carry its weight with the measured stroke (§8)
     assert main(["analyze", "hawkmoth", "--no-nearest", "--cases", "", "--no-bode",
-                 "--no-figures", "--quiet", "--out", "/dev/null/never"]) == 2
-    assert "carries at most" in capsys.readouterr().out
+                 "--no-figures", "--quiet", "--out", str(tmp_path / "hm")]) == 2
+    err = capsys.readouterr().err
+    assert "carries at most" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "hm").exists()
 
 
 def test_analyze_a_users_own_insect(tmp_path, capsys):
@@ -64,5 +70,98 @@ def test_analyze_cfd_options_are_checked_before_any_run(capsys):
     # a bad CFD setting is refused with the flag's name, before the (minutes-long) runs
     assert main(["analyze", "dronefly", "--aero", "cfd", "--cfd-max-cycles", "1",
                  "--quiet"]) == 2
-    out = capsys.readouterr().out
-    assert "--cfd-max-cycles" in out and "max_cycles" in out
+    err = capsys.readouterr().err
+    assert "--cfd-max-cycles" in err and "max_cycles" in err
+
+
+def _dronefly_text():
+    src = resources.files("periodic_flight.flight").joinpath("data", "insects", "dronefly.toml")
+    return src.read_text(encoding="utf-8")
+
+
+def _bad_files(tmp):
+    text = _dronefly_text()
+    files = {
+        "list unit": text.replace('mass = { value = 0.56e-6, unit = "kg"',
+                                  'mass = { value = 0.56e-6, unit = ["kg"]'),
+        "400 digits": text.replace("frequency = { value = 164,",
+                                   "frequency = { value = " + "1" * 400 + ","),
+        "kg as mg": text.replace('mass = { value = 87.76e-6, unit = "kg"',
+                                 'mass = { value = 87.76e-6, unit = "mg"'),
+        "paper_trim": "paper_trim = 3\n" + text.split("[paper_trim]")[0],
+    }
+    paths = {}
+    for key, body in files.items():
+        paths[key] = tmp / (key.replace(" ", "_") + ".toml")
+        paths[key].write_text(body, encoding="utf-8")
+    paths["non-UTF-8"] = tmp / "latin1.toml"
+    paths["non-UTF-8"].write_bytes(b'name = "caf\xe9"\n' + text.encode())
+    return paths
+
+
+@pytest.mark.parametrize("case", ["unknown name", "missing file", "list unit", "400 digits",
+                                  "kg as mg", "paper_trim", "non-UTF-8", "out is a file",
+                                  "out below a file", "bad hover file"])
+def test_user_errors_are_one_line_on_stderr(case, tmp_path, capsys, monkeypatch):
+    """issue 15: every user error is one stderr line with status 2, before any work."""
+    from periodic_flight.flight import _analyze
+
+    def never(*a, **k):
+        raise AssertionError("the analysis must not start")
+
+    files = _bad_files(tmp_path)
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    args = {"unknown name": ["dronfly"], "missing file": [str(tmp_path / "none.toml")],
+            "out is a file": ["dronefly", "--out", str(afile)],
+            "out below a file": ["dronefly", "--out", str(afile / "sub")],
+            "bad hover file": ["dronefly", "--hover", str(afile)],
+            }.get(case) or [str(files[case])]
+    if case.startswith("out"):
+        monkeypatch.setattr(_analyze, "analyze", never)
+    if "--out" not in args:
+        args += ["--out", str(tmp_path / "o")]
+    rc = main(["analyze", *args, "--quiet", "--cases", "", "--no-bode", "--no-figures"])
+    out, err = capsys.readouterr()
+    assert rc == 2 and out == ""
+    assert err.startswith("error: ") and len(err.strip().splitlines()) == 1, err
+    assert "Traceback" not in err
+    word = {"unknown name": "dronfly", "missing file": "none.toml", "non-UTF-8": "latin1.toml",
+            "out is a file": "--out", "out below a file": "--out", "bad hover file": "afile",
+            "list unit": "wing.mass", "400 digits": "kinematics.frequency",
+            "kg as mg": "body.mass", "paper_trim": "paper_trim"}[case]
+    assert word in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_wingbeat_too_slow_for_the_body_ends_within_the_limit(tmp_path, capsys):
+    """issue 15: a 1 Hz wingbeat hung analyze; now it ends at --max-time with a clear error.
+
+    The dronefly's data at 1 Hz with masses and inertias scaled by 1/164² (so that the
+    weight coefficient stays plausible) and Re matched: one CVODES integration over a
+    wingbeat then takes minutes.
+    """
+    import re
+
+    lines, section = [], None
+    for line in _dronefly_text().splitlines():
+        m = re.match(r"\[(\w+)\]", line)
+        section = m.group(1) if m else section
+        m = re.match(r'(\w+) = \{ value = ([0-9.e+-]+), unit = "(kg|kg m\^2)"', line)
+        if m and section in ("wing", "body"):
+            line = line.replace(f"value = {m.group(2)}",
+                                f"value = {float(m.group(2)) / 164.0 ** 2:.6e}", 1)
+        line = line.replace("frequency = { value = 164,", "frequency = { value = 1,")
+        line = line.replace("reynolds_number = { value = 782,",
+                            "reynolds_number = { value = 4.77,")
+        lines.append(line)
+    path = tmp_path / "slowfly.toml"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    start = time.perf_counter()
+    rc = main(["analyze", str(path), "--max-time", "4", "--quiet", "--cases", "",
+               "--no-bode", "--no-figures", "--out", str(tmp_path / "o")])
+    elapsed = time.perf_counter() - start
+    err = capsys.readouterr().err
+    assert rc == 2 and "time limit" in err and "--max-time" in err
+    assert len(err.strip().splitlines()) == 1
+    assert elapsed < 40  # 4 s of trim, the rest is building the model

@@ -126,6 +126,14 @@ def shooting_trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | No
             "; the max weight fraction could not be computed")
         guess_back = None if info is None else (
             info["x0"], {k: v for k, v in info["params"].items() if k != "_load"})
+        if timed_out(exc):
+            return TrimError(
+                f"no hover of {model.insect.name} with {model.aero.name}: {exc.message} "
+                "(the integration over one wingbeat is this slow when the body's dynamics "
+                "are far faster than the wingbeat, e.g. a wingbeat frequency much too low "
+                "for the masses)", exc.residuals,
+                "check kinematics.frequency and the masses in the data, or raise the limit "
+                "(max_time=..., periodic-flight analyze --max-time SECONDS, 0 for none)")
         return TrimError(
             f"no hover of {model.insect.name} with {model.aero.name} and free "
             f"parameters {hp.free}: {exc.message} (last residual {exc.residual:.2g}){carry}",

@@ -250,3 +250,23 @@ def test_truncation_warning_is_surfaced(analysis):
     notes = [n for n in analysis.notes if "truncation-error estimate" in n]
     assert len(notes) == 1 and f"{rel:.1e}" in notes[0]
     assert notes[0] in analysis.report() and notes[0] in analysis.summary()["notes"]
+
+
+def test_report_split_of_M_u(analysis, dronefly_model, dronefly_hover):
+    """The report's split of ∂M̄/∂u at the dronefly hover is what the three terms give."""
+    from periodic_flight.aero import ForceCoefficients, QuasiSteady
+    from periodic_flight.flight import FlightModel, averaged_derivatives
+    from periodic_flight.flight._report import DRONEFLY_M_U_SPLIT
+
+    zero = ForceCoefficients(lift=(0.0, 0.0, 0.0, 0.0), drag=(0.0, 0.0, 0.0, 0.0), name="0")
+    terms = {"translation": QuasiSteady(rotational=False, added_mass="none"),
+             "rotation": QuasiSteady(coefficients=zero, added_mass="none"),
+             "Munk moment": QuasiSteady(coefficients=zero, rotational=False)}
+    total = analysis.averaged.derivatives.state_derivatives[2, 0]
+    for name, aero in terms.items():
+        d = averaged_derivatives(FlightModel(dronefly_model.insect, aero), dronefly_hover)
+        assert d.state_derivatives[2, 0] == pytest.approx(DRONEFLY_M_U_SPLIT[name], abs=5e-4)
+    assert sum(DRONEFLY_M_U_SPLIT.values()) == pytest.approx(total, abs=1e-3)
+    text = analysis.report()
+    assert "+0.74 translation, +1.01 rotation, +0.52 Munk moment (of +2.27" in text
+    assert f"∂M̄/∂u = {total:+.2f}" in text and "Kirchhoff's impulse form" in text

@@ -291,14 +291,24 @@ def report(an, *, timing=None) -> str:
     return "\n".join(L)
 
 
+#: ∂M̄/∂u of the quasi-steady model at the dronefly hover, each term alone (units of
+#: flight-model §5; the per-term table of docs/quasi-steady-body-motion.rst, checked by
+#: tests/flight/test_analyze.py::test_report_split_of_M_u).
+DRONEFLY_M_U_SPLIT = {"translation": 0.7413, "rotation": 1.0137, "Munk moment": 0.5164}
+
+
 def _gaps(an, paper, pap_f, ours_f) -> list:
     out = []
     if not paper:
         return ["No published results for this insect."]
+    qs = an.aero == "quasi-steady"
     out.append(f"- **Aerodynamics.** The paper's forces come from 3D Navier–Stokes "
-               f"simulations; ours from {an.model.aero.description}. Its lift per angle of "
-               "attack differs from the 3D solver's, so the trim angles differ; flight-model §13 "
-               "expects them in the right range (tens of degrees).")
+               f"simulations; ours from {an.model.aero.description}."
+               + (" The added mass is in Kirchhoff's impulse form for force and moment, the "
+                  "Munk moment included (aerodynamics §1)." if qs else "")
+               + " Its lift per angle of attack differs from the 3D solver's, so the trim "
+               "angles differ; flight-model §13 expects them in the right range (tens of "
+               "degrees).")
     pt = paper.get("trim", {})
     dphi = an.trim.params_deg["phi_bar"] - pt.get("phi_bar_deg", float("nan"))
     out.append(f"- **φ̄** differs from the paper's by {dphi:+.2f}°: φ̄ is set by the moment "
@@ -309,10 +319,38 @@ def _gaps(an, paper, pap_f, ours_f) -> list:
                    "weight with its 3D forces; ours needs this change to exist at all.")
     if "oscillatory" in pap_f and "oscillatory" in ours_f:
         r = ours_f["oscillatory"].real / pap_f["oscillatory"].real
-        out.append(f"- **Unstable oscillatory mode.** Our Floquet growth rate is {r:.2f} times "
-                   f"the paper's: the aerodynamic derivatives (M_u above all) of the "
-                   f"{an.aero} model differ from those of the 3D flow.")
+        text = (f"- **Unstable oscillatory mode.** Our Floquet growth rate is {r:.2f} times "
+                f"the paper's: the aerodynamic derivatives (M_u above all) of the "
+                f"{an.aero} model differ from those of the 3D flow.")
+        m_u = an.averaged.derivatives.state_derivatives[2, 0]
+        text += f" Here ∂M̄/∂u = {m_u:+.2f} (averaged model, units of flight-model §5)."
+        if qs:
+            split = DRONEFLY_M_U_SPLIT
+            parts = ", ".join(f"{v:+.2f} {k}" for k, v in split.items())
+            text += (f" At the dronefly hover it splits into {parts} (of "
+                     f"{sum(split.values()):+.2f}, each term alone); the last two rest on "
+                     "modelling choices: how the body's motion enters the rotational "
+                     "circulation, and the Munk moment beside a measured centre of pressure "
+                     "that already holds part of the steady moment (aerodynamics §1).")
+        out.append(text)
     if an.insect.name.startswith("hawkmoth"):
+        pap_a = _paper_modes(paper.get("averaged", []))
+        ratio = an.stability.growth_ratio("averaged")
+        errs = {k: [r.errors[k]["overall"] for r in an.disturbances.values()
+                    if k in r.errors] for k in (_LTP, _AVG)}
+        if "oscillatory" in pap_a and "oscillatory" in pap_f:
+            pr = pap_a["oscillatory"].real / pap_f["oscillatory"].real
+            text = (f"- **Averaged vs Floquet (hawkmoth).** The averaged / Floquet growth-rate "
+                    f"ratio of the oscillatory mode is {ratio:.2f} here against {pr:.2f} in "
+                    "the paper")
+            if errs[_LTP] and errs[_AVG]:
+                text += (f"; but the averaged model's disturbance errors are "
+                         f"{100 * min(errs[_AVG]):.0f}–{100 * max(errs[_AVG]):.0f} % against "
+                         f"the Floquet model's {100 * min(errs[_LTP]):.0f}–"
+                         f"{100 * max(errs[_LTP]):.0f} % (§12 table above), so the paper's "
+                         "finding that the averaged model is poor for the hawkmoth still "
+                         "holds in that sense")
+            out.append(text + ".")
         out.append("- The paper's HM hover is approximate (residual mean w ≈ 0.005); its "
                    "Floquet pair 0.199 ± 0.562i is not reproduced by its own printed monodromy "
                    "matrix (0.199 ± 0.478i, flight-model §10), so compare real parts.")

@@ -5,6 +5,9 @@ chords and peak speed 1, flips smoothly at stroke reversal (angle of attack 45°
 at Re = 150. Two-dimensional: see docs/cfd.rst for what that leaves out.
 
     python examples/cfd_hovering_section.py --out out/cfd [--coarse]
+
+Saves ``hovering_forces.png`` (force coefficients over the run) and ``hovering_vorticity.png``
+(the vorticity around the section at the end of the run, in the section's own axes).
 """
 
 import argparse
@@ -12,6 +15,7 @@ import math
 import os
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -44,6 +48,26 @@ def main():
     ax.set_ylabel("force / (½ρU²c)")
     ax.legend()
     fig.savefig(os.path.join(args.out, "hovering_forces.png"), dpi=120)
+    print(f"figure: {os.path.join(args.out, 'hovering_forces.png')}")
+
+    # vorticity at the end of the run, on the body-fitted grid (θ closed for the plot)
+    z = np.concatenate([grid.z, grid.z[:, :1]], axis=1)
+    w = np.concatenate([result.final.omega, result.final.omega[:, :1]], axis=1)
+    fig, ax = plt.subplots(figsize=(7, 5))
+    level = np.percentile(np.abs(w), 99)
+    mesh = ax.contourf(z.real, z.imag, np.clip(w, -level, level),
+                       levels=np.linspace(-level, level, 41), cmap="RdBu_r")
+    ax.fill(grid.wall_z.real, grid.wall_z.imag, color="0.3")
+    ax.set_xlim(-3, 3)
+    ax.set_ylim(-2.5, 2.5)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x / c (section axes)")
+    ax.set_ylabel("y / c")
+    ax.set_title(f"vorticity at t = {result.final.t / period:.2f} T, Re = {reynolds:g}")
+    fig.colorbar(mesh, ax=ax, label="ω c / U")
+    path = os.path.join(args.out, "hovering_vorticity.png")
+    fig.savefig(path, dpi=120)
+    print(f"figure: {path}")
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@
    down, the large-amplitude branch ends at another near F ≈ 0.175 — the jump and hysteresis
    of the Duffing resonance. Each continuation stops with a clear message at its fold.
 
-Run: ``python examples/forced_duffing_orbit.py --out out/demo`` (about ten seconds); the
+Run: ``python examples/forced_duffing_orbit.py --out out/demo`` (about half a minute); the
 figure is saved as ``forced_duffing_orbit.png`` in the output folder.
 """
 
@@ -70,18 +70,33 @@ def main(argv=None):
     ax_o.set_ylabel("x'")
     ax_o.set_title("periodic orbits (phase plane)")
     ax_o.legend()
-    for branch, label in ((up, "F increasing"), (down, "F decreasing")):
-        amp = [0.5 * np.ptp(o.states[0]) for o in branch.orbits]
-        ax_b.plot(branch.reached, amp, ".-", label=label)
-        nu = np.array([o.multipliers for o in branch.orbits])
-        ax_m.plot(branch.reached, np.max(np.abs(nu.real), axis=1), ".-", label=label)
+    for branch, label, ahead in ((up, "F increasing", 1), (down, "F decreasing", -1)):
+        # finer steps from the last orbit of the coarse grid up to the fold: the real
+        # multiplier that reaches +1 there is seen close to it
+        f_last = float(branch.reached[-1])
+        fine = continue_periodic_orbit(problem, "F",
+                                       np.linspace(f_last, f_last + ahead * 0.01, 101),
+                                       guess=branch.orbits[-1], throw=False)
+        orbits = list(branch.orbits) + list(fine.orbits[1:])
+        reached = np.concatenate([branch.reached, fine.reached[1:]])
+        amp = [0.5 * np.ptp(o.states[0]) for o in orbits]
+        ax_b.plot(reached, amp, ".-", label=label)
+        nu = np.array([o.multipliers for o in orbits])
+        # the largest real multiplier; a complex pair counts as none (modulus e^{-0.1T})
+        real = np.where(np.abs(nu.imag) < 1e-9, nu.real, -np.inf).max(axis=1)
+        line, = ax_m.plot(reached, real, ".-", label=label)
+        last = int(np.flatnonzero(np.isfinite(real))[-1])
+        ax_m.annotate(f"{real[last]:.2f}", (reached[last], real[last]),
+                      textcoords="offset points", xytext=(4, 4), color=line.get_color())
+        print(f"{label}: largest real multiplier {real[last]:.3f} at the last orbit "
+              f"before the fold (F = {reached[last]:.5f})")
     ax_b.set_xlabel("forcing amplitude F")
     ax_b.set_ylabel("amplitude of x")
     ax_b.set_title("resonance: two branches end at folds")
     ax_b.legend()
     ax_m.axhline(1.0, color="0.6", lw=0.8)
     ax_m.set_xlabel("forcing amplitude F")
-    ax_m.set_ylabel("max |Re ν|")
+    ax_m.set_ylabel("largest real multiplier ν")
     ax_m.set_title("a real multiplier approaches +1 at each fold")
     ax_m.legend()
     fig.tight_layout()

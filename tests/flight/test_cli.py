@@ -135,7 +135,7 @@ def test_user_errors_are_one_line_on_stderr(case, tmp_path, capsys, monkeypatch)
 
 
 def test_a_wingbeat_too_slow_for_the_body_ends_within_the_limit(tmp_path, capsys):
-    """issue 15: a 1 Hz wingbeat hung analyze; now it ends at --max-time with a clear error.
+    """issue 15: a 1 Hz wingbeat hung analyze; now it ends with a clear error.
 
     The dronefly's data at 1 Hz with masses and inertias scaled by 1/164² (so that the
     weight coefficient stays plausible) and Re matched: one CVODES integration over a
@@ -158,10 +158,10 @@ def test_a_wingbeat_too_slow_for_the_body_ends_within_the_limit(tmp_path, capsys
     path = tmp_path / "slowfly.toml"
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     start = time.perf_counter()
-    rc = main(["analyze", str(path), "--max-time", "4", "--quiet", "--cases", "",
+    rc = main(["analyze", str(path), "--max-integration-time", "4", "--quiet", "--cases", "",
                "--no-bode", "--no-figures", "--out", str(tmp_path / "o")])
     elapsed = time.perf_counter() - start
     err = capsys.readouterr().err
-    assert rc == 2 and "time limit" in err and "--max-time" in err
+    assert rc == 2 and "time limit" in err and "--max-integration-time" in err
     assert len(err.strip().splitlines()) == 1
     assert elapsed < 40  # 4 s of trim, the rest is building the model

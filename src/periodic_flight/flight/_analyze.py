@@ -194,13 +194,14 @@ def _other_trim(model, trim) -> str:
     return f"trim given to analyze, not the standard trim with the measured kinematics: {what}"
 
 
-#: Default wall-clock limit (s) of the trim with the unchanged kinematics in :func:`analyze`.
-MAX_TRIM_TIME = 30.0
+#: Default wall-clock limit (s) of one integration over the wingbeat in the trim of
+#: :func:`analyze` (the built-in insects need well under a second, even on a loaded machine).
+MAX_INTEGRATION_TIME = 20.0
 
 
 def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
             disturbances=_CASES, bode: bool = True, options: NumericOptions | None = None,
-            progress=None, max_time: float | None = MAX_TRIM_TIME,
+            progress=None, max_integration_time: float | None = MAX_INTEGRATION_TIME,
             solver_progress=None) -> FlightAnalysis:
     """Trim, linearise and analyse the hover of one insect (flight-model §8–§12).
 
@@ -231,10 +232,11 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
         defect correction's ``start`` ...).
     progress : callable, optional
         Called with a short message before each stage (e.g. ``print``).
-    max_time : float or None, default 30
-        Wall-clock limit (s) of the (symbolic) trim with the unchanged kinematics: an insect
-        whose dynamics are far faster than its wingbeat (one integration taking minutes)
-        ends with a :class:`TrimError` that says so instead of hanging. None: no limit.
+    max_integration_time : float or None, default 20
+        Wall-clock limit (s) of one integration over the wingbeat in the (symbolic) trim
+        with the unchanged kinematics: an insect whose dynamics are far faster than its
+        wingbeat (one integration taking minutes) ends with a :class:`TrimError` that says
+        so instead of hanging. None: no limit.
     solver_progress : callable, optional
         Receives the shooting solver's line per Newton iteration of that trim.
 
@@ -276,9 +278,10 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
         hover = load_hover(hover, model)
     elif hover is None:
         say(f"{data.name}: trim ({name}{'' if symbolic else ', by defect correction'})")
-        hover = (nearest_hover(model, max_time=max_time, progress=solver_progress)
+        hover = (nearest_hover(model, max_integration_time=max_integration_time,
+                                 progress=solver_progress)
                  if symbolic and nearest else
-                 trim(model, options=options, max_time=max_time,
+                 trim(model, options=options, max_integration_time=max_integration_time,
                       progress=solver_progress if symbolic else progress))
     watch.lap("trim")
     say(f"{data.name}: LTP model and Floquet analysis"

@@ -69,15 +69,16 @@ def _analyze(args: argparse.Namespace) -> int:
     name = Path(str(args.insect)).stem if str(args.insect).endswith(".toml") else args.insect
     out = Path(args.out) if args.out else Path("out") / "analyze" / name
     check_output_folder(out, what="--out")  # before the (long) analysis
-    if not args.max_time >= 0 or math.isinf(args.max_time):
-        print(f"error: --max-time: expected a number of seconds (0 for no limit), got "
-              f"{args.max_time:g}", file=sys.stderr)
+    limit = args.max_integration_time
+    if not limit >= 0 or math.isinf(limit):
+        print(f"error: --max-integration-time: expected a number of seconds (0 for no "
+              f"limit), got {limit:g}", file=sys.stderr)
         return 2
     say = None if args.quiet else (lambda m: print(f"... {m}", flush=True))
     solver = (lambda m: print(f"    {m}", flush=True)) if args.verbose else None
     an = analyze(args.insect, aero=aero, hover=args.hover, nearest=not args.no_nearest,
                  disturbances=cases, bode=not args.no_bode, progress=say,
-                 max_time=args.max_time or None, solver_progress=solver)
+                 max_integration_time=limit or None, solver_progress=solver)
     name = Path(str(args.insect)).stem if str(args.insect).endswith(".toml") else args.insect
     out = Path(args.out) if args.out else Path("out") / "analyze" / name
     paths = an.write(out, figures=not args.no_figures)
@@ -110,7 +111,7 @@ def _analyze(args: argparse.Namespace) -> int:
 
 def register(subparsers) -> None:
     """Add the flight commands to ``subparsers``."""
-    from ._analyze import MAX_TRIM_TIME
+    from ._analyze import MAX_INTEGRATION_TIME
     from ._registry import AERO_MODELS
 
     p = subparsers.add_parser("insects", help="list the built-in insects",
@@ -143,9 +144,10 @@ def register(subparsers) -> None:
     a.add_argument("--hover", default=None, metavar="FILE",
                    help="reuse the hover of an earlier run of this insect and model (its "
                         "orbit.npz or summary.json) instead of trimming")
-    a.add_argument("--max-time", type=float, default=MAX_TRIM_TIME, metavar="SECONDS",
-                   help="wall-clock limit of the trim with the measured kinematics "
-                        f"(default {MAX_TRIM_TIME:g}; 0 for none)")
+    a.add_argument("--max-integration-time", type=float, default=MAX_INTEGRATION_TIME,
+                   metavar="SECONDS",
+                   help="wall-clock limit of one integration over the wingbeat in the trim "
+                        f"(default {MAX_INTEGRATION_TIME:g}; 0 for none)")
     a.add_argument("--quiet", action="store_true", help="no progress messages")
     a.add_argument("--verbose", action="store_true",
                    help="also the solver's line per Newton iteration of the trim")

@@ -40,7 +40,8 @@ __all__ = ["nearest_hover"]
 
 def nearest_hover(model: FlightModel, *, vary: str = "stroke_amplitude", free=STANDARD_FREE,
                   fixed=None, x0=None, params=None, integrator="cvodes", tol=1e-10,
-                  margin=1e-3, max_iter=100, max_time=None, progress=None) -> TrimResult:
+                  margin=1e-3, max_iter=100, max_integration_time=None,
+                  progress=None) -> TrimResult:
     """The standard trim after the smallest relative change of one kinematic datum (§8).
 
     Parameters
@@ -61,9 +62,10 @@ def nearest_hover(model: FlightModel, *, vary: str = "stroke_amplitude", free=ST
         just past the fold, so that the trim is an isolated root.
     max_iter : int
         Most members of the family solved in the search of the fold.
-    max_time : float, optional
-        Wall-clock limit (s) of the trim with the unchanged kinematics; when it is reached
-        the :class:`TrimError` is raised at once (no search).
+    max_integration_time : float, optional
+        Wall-clock limit (s) of one integration over the wingbeat in the trim with the
+        unchanged kinematics; when it is reached the :class:`TrimError` is raised at once
+        (no search).
     progress : callable, optional
         Receives that trim's line per Newton iteration.
 
@@ -98,7 +100,8 @@ def nearest_hover(model: FlightModel, *, vary: str = "stroke_amplitude", free=ST
                          "needs a symbolic model (trim a numeric model with trim())")
     try:
         return shooting_trim(model, free=free, fixed=fixed, x0=x0, params=params,
-                             integrator=integrator, tol=tol, max_time=max_time,
+                             integrator=integrator, tol=tol,
+                             max_integration_time=max_integration_time,
                              progress=progress)
     except TrimError as exc:
         if timed_out(exc):

@@ -69,11 +69,12 @@ def timed_out(exc: ShootingError) -> bool:
 def shooting_trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | None = None,
                   x0=None, params: Mapping | None = None, method: str = "single",
                   integrator: str = "cvodes", tol: float = 1e-10, bounds="default",
-                  diagnose: bool = True, max_time: float | None = None,
+                  diagnose: bool = True, max_integration_time: float | None = None,
                   progress=None) -> TrimResult:
     """The hover of a symbolic model by shooting (arguments of :func:`trim`).
 
-    ``max_time`` (s) limits each orbit solve (a time-out skips the weight diagnosis);
+    ``max_integration_time`` (s) limits each integration over the wingbeat (a time-out
+    skips the weight diagnosis);
     ``progress`` receives the solver's line per Newton iteration.
 
     Raises
@@ -112,7 +113,7 @@ def shooting_trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | No
         prob = orbit_problem(model, hp.free, method=method, integrator=integrator, tol=tol,
                              bounds=box)
         orbit = prob.solve(x_guess, params=guess, fixed=fixed_values, fallback=fallback,
-                           max_time=max_time, progress=progress)
+                           max_eval_time=max_integration_time, progress=progress)
         if default_guess and box is None:
             memo_store(model)[last_key] = (np.array(orbit.x0), dict(orbit.params))
         return orbit
@@ -129,11 +130,12 @@ def shooting_trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | No
         if timed_out(exc):
             return TrimError(
                 f"no hover of {model.insect.name} with {model.aero.name}: {exc.message} "
-                "(the integration over one wingbeat is this slow when the body's dynamics "
+                "(an integration over one wingbeat is this slow when the body's dynamics "
                 "are far faster than the wingbeat, e.g. a wingbeat frequency much too low "
                 "for the masses)", exc.residuals,
                 "check kinematics.frequency and the masses in the data, or raise the limit "
-                "(max_time=..., periodic-flight analyze --max-time SECONDS, 0 for none)")
+                "(max_integration_time=..., periodic-flight analyze --max-integration-time "
+                "SECONDS, 0 for none)")
         return TrimError(
             f"no hover of {model.insect.name} with {model.aero.name} and free "
             f"parameters {hp.free}: {exc.message} (last residual {exc.residual:.2g}){carry}",

@@ -24,7 +24,8 @@ def trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | None = None
          x0=None, params: Mapping | None = None, method: str = "single",
          integrator: str = "cvodes", tol: float = 1e-10, bounds="default",
          diagnose: bool = True, options: NumericOptions | None = None,
-         progress: Callable | None = None, max_time: float | None = None) -> TrimResult:
+         progress: Callable | None = None,
+         max_integration_time: float | None = None) -> TrimResult:
     """Find the hover: the periodic orbit with zero cycle-mean u, w and θ.
 
     Parameters
@@ -59,8 +60,9 @@ def trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | None = None
     progress : callable, optional
         Called with a one-line message after each iteration (Newton's, for a symbolic
         model; the defect correction's, for a numeric one).
-    max_time : float, optional
-        A symbolic model: wall-clock limit (s) of each orbit solve; past it the trim raises
+    max_integration_time : float, optional
+        A symbolic model: wall-clock limit (s) of one integration over the wingbeat (with
+        its sensitivities); past it the trim raises
         :class:`TrimError` saying so (a model whose dynamics are far faster than the
         wingbeat can need minutes per integration).
 
@@ -95,5 +97,6 @@ def trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | None = None
     shooting = {"free": free, "fixed": fixed, "x0": x0, "params": params, "method": method,
                 "integrator": integrator, "tol": tol, "bounds": bounds, "diagnose": diagnose}
     if model.aero.symbolic:
-        return shooting_trim(model, **shooting, max_time=max_time, progress=progress)
+        return shooting_trim(model, **shooting, max_integration_time=max_integration_time,
+                             progress=progress)
     return defect_trim(model, options=options, progress=progress, **shooting)

@@ -15,6 +15,9 @@ ipopt (robust path)
 
 from __future__ import annotations
 
+import contextlib
+import signal
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -22,7 +25,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-__all__ = ["RootResult", "newton", "singular", "ipopt"]
+__all__ = ["Deadline", "RootResult", "ipopt", "newton", "singular", "wall_clock"]
 
 #: Relative size of the smallest singular value below which J counts as singular: the
 #: integration error (about tol/100) divided by it would exceed the tolerance a million-fold.
@@ -54,6 +57,42 @@ def evaluate(fun: ca.Function, z, c):
     return out
 
 
+class Deadline(Exception):
+    """Raised by the alarm of :func:`wall_clock` (inside CasADi: the call fails)."""
+
+
+@contextlib.contextmanager
+def wall_clock(deadline):
+    """Interrupt a long CasADi call at ``deadline`` (:func:`time.monotonic` time).
+
+    One evaluation (an integration over a period with its sensitivities) can take minutes
+    when the dynamics are far faster than the period. In the main thread, where signals can
+    be delivered, a timer raises :class:`Deadline` at the deadline and every 0.5 s after it:
+    inside CasADi the call fails, in Python code the exception propagates. Elsewhere (another
+    thread, no ``setitimer``) nothing is interrupted.
+    """
+    usable = (deadline is not None and hasattr(signal, "setitimer")
+              and threading.current_thread() is threading.main_thread())
+    if not usable:
+        yield
+        return
+
+    def ring(signum, frame):
+        raise Deadline
+
+    previous = signal.signal(signal.SIGALRM, ring)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, max(deadline - time.monotonic(), 1e-3), 0.5)
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+class _Slow(Exception):
+    """One evaluation exceeded ``eval_time`` (ends :func:`newton`)."""
+
+
 def singular(J: np.ndarray, threshold: float = _SINGULAR) -> bool:
     """σ_min(J) below 1e-8 (``threshold``) max(1, σ_max(J)): the solution is not isolated."""
     s = np.linalg.svd(J, compute_uv=False)
@@ -73,7 +112,8 @@ TIME_LIMIT = "time limit"
 
 def newton(newton_fun, residual_fun, z0, c, tol, *, max_iter=40, max_step=MAX_STEP,
            stall=STALL, jacobian_fun=None, reuse_below=0.0, deadline: float | None = None,
-           progress: Callable[[str], None] | None = None) -> RootResult:
+           progress: Callable[[str], None] | None = None,
+           eval_time: float | None = None) -> RootResult:
     """Damped Newton iteration with a bounded step; never raises, reports in ``reason``.
 
     Parameters
@@ -107,8 +147,37 @@ def newton(newton_fun, residual_fun, z0, c, tol, *, max_iter=40, max_step=MAX_ST
         :data:`TIME_LIMIT`); tested before every evaluation, which itself is not interrupted.
     progress : callable, optional
         Called with one line per iteration (iteration, ‖G‖∞, seconds so far).
+    eval_time : float, optional
+        Wall-clock limit (s) of one evaluation of G or J; a longer one is interrupted
+        (:func:`wall_clock`) and the iteration stops (``reason`` starts with
+        :data:`TIME_LIMIT`).
     """
+    try:
+        return _newton(newton_fun, residual_fun, z0, c, tol, max_iter=max_iter,
+                       max_step=max_step, stall=stall, jacobian_fun=jacobian_fun,
+                       reuse_below=reuse_below, deadline=deadline, progress=progress,
+                       eval_time=eval_time)
+    except _Slow:
+        return RootResult(np.asarray(z0, dtype=float).copy(), None, None, [], False,
+                          f"{TIME_LIMIT} of one integration ({eval_time:g} s) reached")
+
+
+def _newton(newton_fun, residual_fun, z0, c, tol, *, max_iter, max_step, stall,
+            jacobian_fun, reuse_below, deadline, progress, eval_time) -> RootResult:
     start = time.monotonic()
+
+    def ev(fun, zz):
+        if eval_time is None:
+            return evaluate(fun, zz, c)
+        end = time.monotonic() + eval_time
+        try:
+            with wall_clock(end):
+                out = evaluate(fun, zz, c)
+        except Deadline:
+            out = None
+        if time.monotonic() > end:
+            raise _Slow
+        return out
 
     def late() -> bool:
         return deadline is not None and time.monotonic() > deadline
@@ -119,7 +188,7 @@ def newton(newton_fun, residual_fun, z0, c, tol, *, max_iter=40, max_step=MAX_ST
         return res
 
     z = np.asarray(z0, dtype=float).copy()
-    out = evaluate(newton_fun, z, c)
+    out = ev(newton_fun, z)
     if out is None:
         return RootResult(z, None, None, [], False, "integrator failed at the initial guess")
     G, J = out[0].ravel(), out[1]
@@ -160,7 +229,7 @@ def newton(newton_fun, residual_fun, z0, c, tol, *, max_iter=40, max_step=MAX_ST
             if late():
                 return stopped(res, it)
             zt = z + alpha * dz
-            trial = evaluate(full if alpha == 1.0 else residual_fun, zt, c)
+            trial = ev(full if alpha == 1.0 else residual_fun, zt)
             if trial is not None:
                 Gt = trial[0].ravel()
                 if 0.5 * float(Gt @ Gt) <= (1 - 1e-4 * alpha) * merit or \
@@ -179,7 +248,7 @@ def newton(newton_fun, residual_fun, z0, c, tol, *, max_iter=40, max_step=MAX_ST
         G = trial[0].ravel()
         if jacobian_fun is None:
             if alpha != 1.0:
-                trial = evaluate(newton_fun, z, c)
+                trial = ev(newton_fun, z)
             G, J = (G, None) if trial is None else (trial[0].ravel(), trial[1])
         else:
             step = float(np.max(np.abs(z - z_prev))) / max(1.0, float(np.max(np.abs(z))))
@@ -187,7 +256,7 @@ def newton(newton_fun, residual_fun, z0, c, tol, *, max_iter=40, max_step=MAX_ST
             keep = step <= reuse_below ** 2 or (
                 step <= reuse_below and (r_new <= tol or r_new <= 0.1 * r))
             if not keep:
-                J = evaluate(jacobian_fun, z, c)
+                J = ev(jacobian_fun, z)
                 J = None if J is None else J[0]
         if J is None:
             res.reason = "integrator failed at an accepted Newton step"

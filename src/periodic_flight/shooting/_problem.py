@@ -24,8 +24,6 @@ from __future__ import annotations
 import contextlib
 import io
 import math
-import signal
-import threading
 import time
 import warnings
 
@@ -35,7 +33,16 @@ import numpy as np
 from .._memo import memo
 from ._errors import ShootingError
 from ._integrators import INTEGRATORS, SegmentIntegrator
-from ._newton import TIME_LIMIT, RootResult, evaluate, ipopt, newton, singular
+from ._newton import (
+    TIME_LIMIT,
+    Deadline,
+    RootResult,
+    evaluate,
+    ipopt,
+    newton,
+    singular,
+    wall_clock,
+)
 from ._spec import check_periodic, make_spec
 
 __all__ = ["PeriodicOrbitProblem"]
@@ -186,6 +193,7 @@ class PeriodicOrbitProblem:
             raise ValueError(f"progress: expected a callable of one str, got {progress!r}")
         self.max_iter, self.verbose = int(max_iter), bool(verbose)
         self.max_time = None if max_time is None else float(max_time)
+        self._eval_time = None  # a solve's max_eval_time
         self.progress = progress if progress is not None else (print if verbose else None)
         self.spec, self.x0 = make_spec(
             f, x0, period, params=params, fixed=fixed, mean_conditions=mean_conditions,
@@ -475,7 +483,7 @@ class PeriodicOrbitProblem:
 
     # ---- solve -------------------------------------------------------------------------
     def solve(self, x0=None, *, params=None, fixed=None, guess=None, fallback=True,
-              max_time=None, progress=None):
+              max_time=None, progress=None, max_eval_time=None):
         """Solve from a new guess (the functions are not rebuilt).
 
         Parameters
@@ -495,6 +503,10 @@ class PeriodicOrbitProblem:
         max_time, progress : optional
             This solve's wall-clock limit (s) and progress callable, in place of the
             problem's (a problem built once and re-solved under different guards).
+        max_eval_time : float, optional
+            Wall-clock limit (s) of one Newton evaluation (an integration over the period
+            with its sensitivities): a longer one is interrupted and the solve raises
+            :class:`ShootingError` saying so (dynamics far faster than the period).
 
         Returns
         -------
@@ -513,18 +525,20 @@ class PeriodicOrbitProblem:
         finer steps.
         """
         z0, c = self._initial(x0, params, fixed, guess)
-        if max_time is None and progress is None:
+        if max_time is None and progress is None and max_eval_time is None:
             return self._solve_z(z0, c, fallback)
-        if max_time is not None and not (float(max_time) > 0 and math.isfinite(max_time)):
-            raise ValueError(f"max_time: expected a positive number of seconds (or None for "
-                             f"no limit), got {max_time!r}")
-        saved = self.max_time, self.progress
+        for name, value in (("max_time", max_time), ("max_eval_time", max_eval_time)):
+            if value is not None and not (float(value) > 0 and math.isfinite(value)):
+                raise ValueError(f"{name}: expected a positive number of seconds (or None "
+                                 f"for no limit), got {value!r}")
+        saved = self.max_time, self.progress, self._eval_time
         try:
             self.max_time = saved[0] if max_time is None else float(max_time)
             self.progress = saved[1] if progress is None else progress
+            self._eval_time = None if max_eval_time is None else float(max_eval_time)
             return self._solve_z(z0, c, fallback)
         finally:
-            self.max_time, self.progress = saved
+            self.max_time, self.progress, self._eval_time = saved
 
     def _solve_z(self, z0, c, fallback=True):
         """Solve from the unknowns z0 with fixed parameters c (warm starts, continuation).
@@ -544,9 +558,9 @@ class PeriodicOrbitProblem:
         deadline = None if self.max_time is None else time.monotonic() + self.max_time
         for attempt in range(_RK_REFINEMENTS + 1):  # "rk": refine until its error meets tol
             try:
-                with _alarm(deadline):
+                with wall_clock(deadline):
                     root = self._root(z0, c, lbx, ubx, fallback, deadline)
-            except _Deadline:
+            except Deadline:
                 self._time_out(f"{TIME_LIMIT} reached during an integration", [])
             if self.integrator != "rk":
                 break
@@ -616,15 +630,17 @@ class PeriodicOrbitProblem:
 
         J is kept over steps below √jacobian_tol.
         """
-        opts = {"max_iter": self.max_iter, "deadline": deadline, "progress": self.progress}
+        opts = {"max_iter": self.max_iter, "deadline": deadline, "progress": self.progress,
+                "eval_time": self._eval_time}
         if self.integrator != "cvodes":
             return opts
         return {**opts, "jacobian_fun": self._jacobian,
                 "reuse_below": float(np.sqrt(self._integ.jacobian_tol))}
 
     def _time_out(self, reason, history):
-        raise ShootingError(f"periodic orbit not found: {reason}; max_time = "
-                            f"{self.max_time:g} s", history, _HINTS["time"])
+        limit = "" if self.max_time is None else f"; max_time = {self.max_time:g} s"
+        raise ShootingError(f"periodic orbit not found: {reason}{limit}", history,
+                            _HINTS["time"])
 
     def _accept(self, root, solver, history, c):
         if self.integrator == "cvodes" and singular(root.J, 1e2 * self._integ.jacobian_tol):
@@ -688,38 +704,6 @@ class PeriodicOrbitProblem:
         n = self.spec.nx
         F = np.array(F).reshape(n, count, n).transpose(1, 0, 2)
         return X.reshape(n, count).T, F
-
-
-class _Deadline(Exception):
-    """Raised by the wall-clock alarm of :func:`_alarm` (inside CasADi: a failed call)."""
-
-
-@contextlib.contextmanager
-def _alarm(deadline):
-    """Interrupt a long integration at ``deadline`` (:func:`time.monotonic` time).
-
-    Newton tests the deadline between evaluations; one evaluation (an integration over a
-    period with its sensitivities) can itself take minutes when the dynamics are far faster
-    than the period. In the main thread, where signals can be delivered, a timer raises
-    :class:`_Deadline` at the deadline and every 0.5 s after it: inside CasADi the call fails
-    (evaluate returns None), in Python code the exception ends the solve.
-    """
-    usable = (deadline is not None and hasattr(signal, "setitimer")
-              and threading.current_thread() is threading.main_thread())
-    if not usable:
-        yield
-        return
-
-    def ring(signum, frame):
-        raise _Deadline
-
-    previous = signal.signal(signal.SIGALRM, ring)
-    try:
-        signal.setitimer(signal.ITIMER_REAL, max(deadline - time.monotonic(), 1e-3), 0.5)
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0.0)
-        signal.signal(signal.SIGALRM, previous)
 
 
 @contextlib.contextmanager

@@ -18,7 +18,7 @@ def _cl_cd(coeffs, alpha, width=0.05):
 
 
 def test_dickinson_reference_values():
-    # Aerodynamics reference section 1: C_L ~ 1.80, C_D ~ 1.70 at 45 deg; C_L(0) ~ 0.03 and
+    # aerodynamics §1: C_L ~ 1.80, C_D ~ 1.70 at 45 deg; C_L(0) ~ 0.03 and
     # C_L(90) ~ 0.10. Direct evaluation of the published formula, alpha in degrees:
     for a_deg in (10.0, 30.0, 45.0, 70.0):
         cl = 0.225 + 1.58 * math.sin(math.radians(2.13 * a_deg - 7.20))

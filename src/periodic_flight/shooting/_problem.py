@@ -33,16 +33,7 @@ import numpy as np
 from .._memo import memo
 from ._errors import ShootingError
 from ._integrators import INTEGRATORS, SegmentIntegrator
-from ._newton import (
-    TIME_LIMIT,
-    Deadline,
-    RootResult,
-    evaluate,
-    ipopt,
-    newton,
-    singular,
-    wall_clock,
-)
+from ._newton import TIME_LIMIT, RootResult, evaluate, ipopt, newton, singular
 from ._spec import check_periodic, make_spec
 
 __all__ = ["PeriodicOrbitProblem"]
@@ -557,11 +548,7 @@ class PeriodicOrbitProblem:
         lbx, ubx = self._box()
         deadline = None if self.max_time is None else time.monotonic() + self.max_time
         for attempt in range(_RK_REFINEMENTS + 1):  # "rk": refine until its error meets tol
-            try:
-                with wall_clock(deadline):
-                    root = self._root(z0, c, lbx, ubx, fallback, deadline)
-            except Deadline:
-                self._time_out(f"{TIME_LIMIT} reached during an integration", [])
+            root = self._root(z0, c, lbx, ubx, fallback, deadline)
             if self.integrator != "rk":
                 break
             err = float(np.array(self._residual(root.z, c)[1]).item())

@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from .._frozen import thawed
+from .._staging import staged_folder
+from ._hover_file import hover_record, summary_record
 from ._stability import LABELS, identify_modes
 
 try:  # Python 3.11+
@@ -112,6 +114,7 @@ def summary(an) -> dict:
         "disturbances": {k: r.to_dict() for k, r in an.disturbances.items()},
         "bode": thawed(an.bode),
         "notes": list(an.notes),
+        "hover_record": summary_record(an),
         "timing_s": {k: float(v) for k, v in an.timing_s.items()},
         "wingbeat_period_s": float(an.model.scales.time),
     }
@@ -121,6 +124,10 @@ def summary(an) -> dict:
 def write(an, out, *, figures: bool = True) -> dict:
     """Write ``summary.json``, ``report.md``, ``orbit.npz`` and the PNG figures of ``an``.
 
+    The files are written to a temporary folder beside ``out`` and moved into ``out`` only
+    when all are written (a failure leaves ``out`` as it was). ``summary.json`` and the
+    report's timing table both include the figures' time, so their totals agree.
+
     Returns
     -------
     dict
@@ -129,32 +136,32 @@ def write(an, out, *, figures: bool = True) -> dict:
     import matplotlib.pyplot as plt
 
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = {}
-    start = time.perf_counter()
-    if figures:
-        for stem, fig in an.figures().items():
-            paths[stem] = out / f"{stem}.png"
-            fig.savefig(paths[stem], dpi=110)
-            plt.close(fig)
-    data = summary(an)  # the written one also times the figures
-    data["timing_s"]["figures"] = time.perf_counter() - start
-    data["timing_s"]["total"] += data["timing_s"]["figures"]
-    tr = an.trim
-    paths["orbit.npz"] = out / "orbit.npz"
-    np.savez(paths["orbit.npz"], t=np.asarray(tr.timepts), states=np.asarray(tr.states),
-             state_names=np.array(["u", "w", "q", "theta"]),
-             aero_loads=np.asarray(tr.aero_loads),
-             inertial_loads=np.asarray(tr.inertial_loads),
-             monodromy=np.asarray(an.stability.floquet.monodromy),
-             params=np.array([tr.params[k] for k in sorted(tr.params)]),
-             param_names=np.array(sorted(tr.params)))
-    paths["summary.json"] = out / "summary.json"
-    paths["summary.json"].write_text(json.dumps(data, indent=2) + "\n",
-                                     encoding="utf-8")
-    paths["report.md"] = out / "report.md"
-    paths["report.md"].write_text(report(an), encoding="utf-8")
-    return paths
+    names = {}
+    with staged_folder(out) as tmp:
+        start = time.perf_counter()
+        if figures:
+            for stem, fig in an.figures().items():
+                names[stem] = f"{stem}.png"
+                fig.savefig(tmp / names[stem], dpi=110)
+                plt.close(fig)
+        data = summary(an)  # the written one also times the figures
+        data["timing_s"]["figures"] = time.perf_counter() - start
+        data["timing_s"]["total"] += data["timing_s"]["figures"]
+        tr = an.trim
+        names["orbit.npz"] = "orbit.npz"
+        np.savez(tmp / "orbit.npz", t=np.asarray(tr.timepts), states=np.asarray(tr.states),
+                 state_names=np.array(["u", "w", "q", "theta"]),
+                 aero_loads=np.asarray(tr.aero_loads),
+                 inertial_loads=np.asarray(tr.inertial_loads),
+                 monodromy=np.asarray(an.stability.floquet.monodromy),
+                 params=np.array([tr.params[k] for k in sorted(tr.params)]),
+                 param_names=np.array(sorted(tr.params)),
+                 **hover_record(an))
+        names["summary.json"] = "summary.json"
+        (tmp / "summary.json").write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
+        names["report.md"] = "report.md"
+        (tmp / "report.md").write_text(report(an, timing=data["timing_s"]), encoding="utf-8")
+    return {kind: out / name for kind, name in names.items()}
 
 
 def _fmt_root(v) -> str:
@@ -175,8 +182,12 @@ def _paper_modes(values) -> dict:
     return _by_mode(identify_modes(full, 1.0))
 
 
-def report(an) -> str:
-    """The Markdown report of a :class:`FlightAnalysis`: ours beside the paper's, gaps said."""
+def report(an, *, timing=None) -> str:
+    """The Markdown report of a :class:`FlightAnalysis`: ours beside the paper's, gaps said.
+
+    ``timing`` (stage → s, with ``total``) replaces ``an.timing_s`` in the timing table
+    (:func:`write` passes the one of ``summary.json``, which includes the figures).
+    """
     s = summary(an)
     paper = paper_results(an.insect.name)
     tr, st = an.trim, an.stability
@@ -278,19 +289,32 @@ def report(an) -> str:
     L += ["## Gaps to the paper and their reasons", ""]
     L += _gaps(an, paper, pap_f, ours_f)
     L += ["", "## Timing", "", "| stage | wall time (s) |", "|---|---|"]
-    L += [f"| {k} | {v:.2f} |" for k, v in an.timing_s.items()]
+    timing = dict(an.timing_s if timing is None else timing)
+    total = timing.pop("total", sum(timing.values()))
+    L += [f"| {k} | {v:.2f} |" for k, v in timing.items()]
+    L += [f"| total | {total:.2f} |"]
     L += ["", f"Paper: {paper.get('source', 'n/a')}. {paper.get('notes', '')}", ""]
     return "\n".join(L)
+
+
+#: ∂M̄/∂u of the quasi-steady model at the dronefly hover, each term alone (units of
+#: flight-model §5; the per-term table of docs/quasi-steady-body-motion.rst, checked by
+#: tests/flight/test_analyze.py::test_report_split_of_M_u).
+DRONEFLY_M_U_SPLIT = {"translation": 0.7413, "rotation": 1.0137, "Munk moment": 0.5164}
 
 
 def _gaps(an, paper, pap_f, ours_f) -> list:
     out = []
     if not paper:
         return ["No published results for this insect."]
+    qs = an.aero == "quasi-steady"
     out.append(f"- **Aerodynamics.** The paper's forces come from 3D Navier–Stokes "
-               f"simulations; ours from {an.model.aero.description}. Its lift per angle of "
-               "attack differs from the 3D solver's, so the trim angles differ; flight-model §13 "
-               "expects them in the right range (tens of degrees).")
+               f"simulations; ours from {an.model.aero.description}."
+               + (" The added mass is in Kirchhoff's impulse form for force and moment, the "
+                  "Munk moment included (aerodynamics §1)." if qs else "")
+               + " Its lift per angle of attack differs from the 3D solver's, so the trim "
+               "angles differ; flight-model §13 expects them in the right range (tens of "
+               "degrees).")
     pt = paper.get("trim", {})
     dphi = an.trim.params_deg["phi_bar"] - pt.get("phi_bar_deg", float("nan"))
     out.append(f"- **φ̄** differs from the paper's by {dphi:+.2f}°: φ̄ is set by the moment "
@@ -301,10 +325,38 @@ def _gaps(an, paper, pap_f, ours_f) -> list:
                    "weight with its 3D forces; ours needs this change to exist at all.")
     if "oscillatory" in pap_f and "oscillatory" in ours_f:
         r = ours_f["oscillatory"].real / pap_f["oscillatory"].real
-        out.append(f"- **Unstable oscillatory mode.** Our Floquet growth rate is {r:.2f} times "
-                   f"the paper's: the aerodynamic derivatives (M_u above all) of the "
-                   f"{an.aero} model differ from those of the 3D flow.")
+        text = (f"- **Unstable oscillatory mode.** Our Floquet growth rate is {r:.2f} times "
+                f"the paper's: the aerodynamic derivatives (M_u above all) of the "
+                f"{an.aero} model differ from those of the 3D flow.")
+        m_u = an.averaged.derivatives.state_derivatives[2, 0]
+        text += f" Here ∂M̄/∂u = {m_u:+.2f} (averaged model, units of flight-model §5)."
+        if qs:
+            split = DRONEFLY_M_U_SPLIT
+            parts = ", ".join(f"{v:+.2f} {k}" for k, v in split.items())
+            text += (f" At the dronefly hover it splits into {parts} (of "
+                     f"{sum(split.values()):+.2f}, each term alone); the last two rest on "
+                     "modelling choices: how the body's motion enters the rotational "
+                     "circulation, and the Munk moment beside a measured centre of pressure "
+                     "that already holds part of the steady moment (aerodynamics §1).")
+        out.append(text)
     if an.insect.name.startswith("hawkmoth"):
+        pap_a = _paper_modes(paper.get("averaged", []))
+        ratio = an.stability.growth_ratio("averaged")
+        errs = {k: [r.errors[k]["overall"] for r in an.disturbances.values()
+                    if k in r.errors] for k in (_LTP, _AVG)}
+        if "oscillatory" in pap_a and "oscillatory" in pap_f:
+            pr = pap_a["oscillatory"].real / pap_f["oscillatory"].real
+            text = (f"- **Averaged vs Floquet (hawkmoth).** The averaged / Floquet growth-rate "
+                    f"ratio of the oscillatory mode is {ratio:.2f} here against {pr:.2f} in "
+                    "the paper")
+            if errs[_LTP] and errs[_AVG]:
+                text += (f"; but the averaged model's disturbance errors are "
+                         f"{100 * min(errs[_AVG]):.0f}–{100 * max(errs[_AVG]):.0f} % against "
+                         f"the Floquet model's {100 * min(errs[_LTP]):.0f}–"
+                         f"{100 * max(errs[_LTP]):.0f} % (§12 table above), so the paper's "
+                         "finding that the averaged model is poor for the hawkmoth still "
+                         "holds in that sense")
+            out.append(text + ".")
         out.append("- The paper's HM hover is approximate (residual mean w ≈ 0.005); its "
                    "Floquet pair 0.199 ± 0.562i is not reproduced by its own printed monodromy "
                    "matrix (0.199 ± 0.478i, flight-model §10), so compare real parts.")

@@ -184,6 +184,7 @@ class PeriodicOrbitProblem:
             raise ValueError(f"progress: expected a callable of one str, got {progress!r}")
         self.max_iter, self.verbose = int(max_iter), bool(verbose)
         self.max_time = None if max_time is None else float(max_time)
+        self._eval_time = None  # a solve's max_eval_time
         self.progress = progress if progress is not None else (print if verbose else None)
         self.spec, self.x0 = make_spec(
             f, x0, period, params=params, fixed=fixed, mean_conditions=mean_conditions,
@@ -472,7 +473,8 @@ class PeriodicOrbitProblem:
         return c
 
     # ---- solve -------------------------------------------------------------------------
-    def solve(self, x0=None, *, params=None, fixed=None, guess=None, fallback=True):
+    def solve(self, x0=None, *, params=None, fixed=None, guess=None, fallback=True,
+              max_time=None, progress=None, max_eval_time=None):
         """Solve from a new guess (the functions are not rebuilt).
 
         Parameters
@@ -489,6 +491,13 @@ class PeriodicOrbitProblem:
             continuation).
         fallback : bool, default True
             Without bounds, try ipopt when Newton fails; ``False`` raises at once.
+        max_time, progress : optional
+            This solve's wall-clock limit (s) and progress callable, in place of the
+            problem's (a problem built once and re-solved under different guards).
+        max_eval_time : float, optional
+            Wall-clock limit (s) of one Newton evaluation (an integration over the period
+            with its sensitivities): a longer one is interrupted and the solve raises
+            :class:`ShootingError` saying so (dynamics far faster than the period).
 
         Returns
         -------
@@ -507,7 +516,20 @@ class PeriodicOrbitProblem:
         finer steps.
         """
         z0, c = self._initial(x0, params, fixed, guess)
-        return self._solve_z(z0, c, fallback)
+        if max_time is None and progress is None and max_eval_time is None:
+            return self._solve_z(z0, c, fallback)
+        for name, value in (("max_time", max_time), ("max_eval_time", max_eval_time)):
+            if value is not None and not (float(value) > 0 and math.isfinite(value)):
+                raise ValueError(f"{name}: expected a positive number of seconds (or None "
+                                 f"for no limit), got {value!r}")
+        saved = self.max_time, self.progress, self._eval_time
+        try:
+            self.max_time = saved[0] if max_time is None else float(max_time)
+            self.progress = saved[1] if progress is None else progress
+            self._eval_time = None if max_eval_time is None else float(max_eval_time)
+            return self._solve_z(z0, c, fallback)
+        finally:
+            self.max_time, self.progress, self._eval_time = saved
 
     def _solve_z(self, z0, c, fallback=True):
         """Solve from the unknowns z0 with fixed parameters c (warm starts, continuation).
@@ -555,6 +577,11 @@ class PeriodicOrbitProblem:
             if root.converged:
                 return self._accept(root, "newton", history, c)
             reasons.append(f"Newton: {root.reason}")
+            if deadline is not None and time.monotonic() > deadline:
+                # an integration cut by the alarm looks like an integrator failure
+                root.reason = (root.reason if root.reason.startswith(TIME_LIMIT) else
+                               f"{TIME_LIMIT} reached after {root.iterations} Newton "
+                               "iteration(s)")
             if root.reason.startswith(TIME_LIMIT):
                 self._time_out(root.reason, history)
             if root.G is None or not fallback:  # ipopt cannot start where Newton could not
@@ -590,15 +617,17 @@ class PeriodicOrbitProblem:
 
         J is kept over steps below √jacobian_tol.
         """
-        opts = {"max_iter": self.max_iter, "deadline": deadline, "progress": self.progress}
+        opts = {"max_iter": self.max_iter, "deadline": deadline, "progress": self.progress,
+                "eval_time": self._eval_time}
         if self.integrator != "cvodes":
             return opts
         return {**opts, "jacobian_fun": self._jacobian,
                 "reuse_below": float(np.sqrt(self._integ.jacobian_tol))}
 
     def _time_out(self, reason, history):
-        raise ShootingError(f"periodic orbit not found: {reason}; max_time = "
-                            f"{self.max_time:g} s", history, _HINTS["time"])
+        limit = "" if self.max_time is None else f"; max_time = {self.max_time:g} s"
+        raise ShootingError(f"periodic orbit not found: {reason}{limit}", history,
+                            _HINTS["time"])
 
     def _accept(self, root, solver, history, c):
         if self.integrator == "cvodes" and singular(root.J, 1e2 * self._integ.jacobian_tol):

@@ -51,4 +51,6 @@ def test_summary_and_report(analysis, tmp_path):
     assert "## vortex-lattice beside quasi-steady and the paper" in text
     assert "32.6° ± 0.6°" in text and "times the weight" in text
     paths = analysis.write(tmp_path, figures=False)
-    assert paths["report.md"].read_text(encoding="utf-8") == text
+    written = paths["report.md"].read_text(encoding="utf-8")
+    # the same report; the written one's timing table also has the (figures) writing time
+    assert written.split("## Timing")[0] == text.split("## Timing")[0]

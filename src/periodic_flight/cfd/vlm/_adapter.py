@@ -264,10 +264,11 @@ class VortexLattice(AeroModel):
                    "docs/vortex-lattice.rst): inviscid (no skin friction, no vortex "
                    "bursting), no body flow, flat rigid wings, a trailing-edge wake with a "
                    "prescribed far wake, the force normal to the plate; its revolving-plate "
-                   "lift is within 15 % of Dickinson et al. (1999), but its elliptic-wing lift "
-                   "slope is 8.3, 5.5 and 3.8 % below lifting line at AR 4, 6 and 8, the "
-                   "Wagner, Theodorsen (k ≥ 0.5) and panel-convergence checks fail, and 4 × 8 "
-                   "panels lift about 5 % more than the converged lattice")
+                   "lift is within 15 % of Dickinson et al. (1999) and its Wagner and "
+                   "panel-convergence checks pass (cycle-mean loads within 0.2 % of the "
+                   "lattice with panels and step halved), but its elliptic-wing lift slope is "
+                   "8.6, 5.5 and 3.9 % below lifting line at AR 4, 6 and 8 and its Theodorsen "
+                   "lift amplitude 6 % and 11 % high at k = 0.5 and 1")
     memory = True
 
     def lattice_run(self, wing: WingMotion, t, x) -> LatticeRun:

@@ -48,6 +48,8 @@ from ._report import paper_results as paper_results
 from ._stability import Mode as Mode
 from ._stability import StabilityAnalysis as StabilityAnalysis
 from ._stability import stability_analysis as stability_analysis
+from ._sweep import SweepResult as SweepResult
+from ._sweep import sweep as sweep
 from ._trim_result import DefectCorrection as DefectCorrection
 from ._trim_result import NearestChange as NearestChange
 from ._trim_result import TrimError as TrimError
@@ -64,7 +66,8 @@ __all__ = [
     "AveragedDerivatives", "averaged_derivatives", "averaged_model", "Mode",
     "StabilityAnalysis", "stability_analysis", "DisturbanceResponse", "disturbance_response",
     "disturbance_responses", "CoupledResult", "coupled_simulation", "make_simulator",
-    "AERO_MODELS", "aero_model", "FlightAnalysis", "analyze", "paper_results",
+    "AERO_MODELS", "aero_model", "FlightAnalysis", "analyze", "paper_results", "sweep",
+    "SweepResult",
 ]
 
 

@@ -13,6 +13,7 @@ import sys
 #: Modules that contribute sub-commands; each defines ``register(subparsers)``.
 _COMMAND_MODULES = (
     "periodic_flight.flight._cli",
+    "periodic_flight.flight._sweep_cli",
     "periodic_flight.cfd._cli",
 )
 

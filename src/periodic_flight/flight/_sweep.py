@@ -27,7 +27,7 @@ import numpy as np
 
 from ._insect import Insect, load_insect
 from ._registry import aero_model
-from ._sweep_grid import Axis, axis, grid
+from ._sweep_grid import axis, grid
 from ._sweep_point import point_key, run_chain
 
 __all__ = ["CHAIN", "SweepResult", "sweep"]

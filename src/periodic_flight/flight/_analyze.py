@@ -243,8 +243,8 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
         + ("" if symbolic else f" (±Δ runs of {name})"))
     sys = linearize(model, hover, options=options)
     avg = averaged_model(model, hover, options=options)
-    stab = stability_analysis(model, hover, sys=sys, averaged=avg)
     cmean = average(sys)
+    stab = stability_analysis(model, hover, sys=sys, averaged=avg, cycle_mean=cmean)
     watch.lap("linear_models")
     responses = {}
     if disturbances and not (symbolic or model.aero.memory):

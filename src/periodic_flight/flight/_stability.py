@@ -246,7 +246,7 @@ class StabilityAnalysis:
         return control.ControlPlot(lines, np.array([[ax_nu, ax_rho]]), fig, legend)
 
 
-def stability_analysis(model, trim, *, sys=None, averaged=None,
+def stability_analysis(model, trim, *, sys=None, averaged=None, cycle_mean=None,
                        options: NumericOptions | None = None) -> StabilityAnalysis:
     r"""Floquet analysis of the hover and both LTI approximations.
 
@@ -260,6 +260,9 @@ def stability_analysis(model, trim, *, sys=None, averaged=None,
         The LTP model; default ``linearize(model, trim, options=options)``.
     averaged : control.StateSpace, optional
         The averaged model of §11; default ``averaged_model(model, trim, options=options)``.
+    cycle_mean : control.StateSpace, optional
+        ``pf.average(sys)`` if already computed (its A is used: the cycle mean of A(t) is the
+        costliest quadrature of the analysis, computed once).
     options : NumericOptions, optional
         For the defaults of a numeric model.
 
@@ -293,5 +296,7 @@ def stability_analysis(model, trim, *, sys=None, averaged=None,
         insect=model.insect.name, aero=model.aero.name,
         wingbeat_period=model.scales.time, exponents=fd.exponents, multipliers=fd.multipliers,
         averaged_eigenvalues=np.linalg.eigvals(np.asarray(averaged.A)),
-        cycle_mean_eigenvalues=np.linalg.eigvals(sys.A.mean(breakpoints=sys.breakpoints)),
+        cycle_mean_eigenvalues=np.linalg.eigvals(
+            sys.A.mean(breakpoints=sys.breakpoints) if cycle_mean is None
+            else np.asarray(cycle_mean.A)),
         imbalance=imbalance, floquet=fd)

@@ -5,8 +5,8 @@ starts from the previous point's (x(0) and the free angles), so that Newton star
 small step of the root (the same root as a cold trim, to the shooting tolerance); the first
 point of a chain starts from the held-body guess of a cold trim. Where the standard trim does
 not exist, the point is the nearest hover (flight-model §8; the change of Φ recorded per
-point). A point that fails is recorded with its reason and the chain goes on (the next point
-starting cold).
+point). A point that fails is recorded with its reason and the chain goes on; after a failed
+point or a nearest hover the next point starts cold.
 
 Each point's record is a JSON-ready dict, written to ``cache/<key>.json`` as soon as it is
 computed; ``key`` hashes the point's data and the settings, so an interrupted sweep resumes
@@ -168,6 +168,11 @@ def run_chain(points, aero, cache, nearest: bool = True) -> list:
             if path is not None:
                 _write(path, record)
         record = dict(record, cached=cached)
-        guess = (record["x0"], record["params"]) if record["status"] == "ok" else None
+        # continue from a standard hover only: a nearest hover sits at a fold, where the two
+        # trims merge, and the next point started there may land on the branch beyond the
+        # lift peak (measured: α ≈ 70° instead of 20° for the dronefly at 0.33 × its
+        # frequency); after it, and after a failure, the next point starts cold
+        standard = record["status"] == "ok" and record["hover"] == "standard"
+        guess = (record["x0"], record["params"]) if standard else None
         out.append((index, record))
     return out

@@ -13,12 +13,17 @@ rtol=atol=1e-12)`` (the fastest of DOP853, RK45, LSODA on one G here) with the q
 extra states, solved by ``scipy.optimize.fsolve`` (MINPACK hybrd, finite-difference Jacobian)
 from the same guess, ``xtol=1e-13``; its ‖G‖∞ is reported (target 1e-10). Targets of the
 issue: analysis ≤ 5 s cold, ≤ 1 s warm, trim ≥ 10x faster than the baseline. Run with
-``python benchmarks/bench_flight.py``; :func:`run` returns the rows.
+``python benchmarks/bench_flight.py``; :func:`run` returns the rows. ``python
+benchmarks/bench_flight.py --stages INSECT`` (:func:`analyze_stages`) prints the stage and
+figure times of ``analyze`` with a same-run baseline of the work the "Faster analyze" change
+removed.
 """
 
 from __future__ import annotations
 
+import io
 import math
+import sys
 import time
 import warnings
 
@@ -190,8 +195,88 @@ def analyze_command(insects=("dronefly", "hawkmoth")) -> list[dict]:
     return rows
 
 
+def analyze_stages(insect: str = "hawkmoth", points: int = 101) -> list[dict]:
+    """Stage times of ``analyze`` and of each figure, with a same-run baseline of main's work.
+
+    The stages are ``FlightAnalysis.timing_s`` and, per figure, its construction and its
+    ``savefig`` (PNG, dpi 110, as :meth:`FlightAnalysis.write`). Baseline, replayed in the same
+    process on the same analysis: what ``analyze`` did before the "Faster analyze" change and
+    does no more: the Floquet decomposition computed three times (``sys.floquet()`` and once
+    more in each of the stability and disturbance stages) instead of once, and the mode-shape
+    figure propagating the state transition over the period once per mode instead of once.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from periodic_flight.flight import analyze
+    from periodic_flight.ltp import floquet
+
+    t0 = time.perf_counter()
+    an = analyze(insect)
+    total = time.perf_counter() - t0
+    rows = [dict(name=f"{insect}: analyze {k}", value=v, unit="s", baseline=None, ratio=None,
+                 note="") for k, v in an.timing_s.items() if k != "total"]
+    rows.append(dict(name=f"{insect}: analyze (no figures)", value=total, unit="s",
+                     baseline=None, ratio=None, note=an.hover_note))
+    figure_total = 0.0
+    for stem, make in (("orbit", lambda: an.trim.plot().figure),
+                       ("stability", lambda: an.stability.plot().figure),
+                       ("floquet_modes", lambda: an.stability.floquet.plot().figure)):
+        t0 = time.perf_counter()
+        fig = make()
+        t1 = time.perf_counter()
+        fig.savefig(io.BytesIO(), format="png", dpi=110)
+        t2 = time.perf_counter()
+        plt.close(fig)
+        figure_total += t2 - t0
+        rows.append(dict(name=f"{insect}: figure {stem}", value=t2 - t0, unit="s",
+                         baseline=None, ratio=None,
+                         note=f"construction {t1 - t0:.2f} s, savefig {t2 - t1:.2f} s"))
+    for stem, fig in an.figures().items():  # the others (the three above again: cheap now)
+        if stem in ("orbit", "stability", "floquet_modes"):
+            plt.close(fig)
+            continue
+        t0 = time.perf_counter()
+        fig.savefig(io.BytesIO(), format="png", dpi=110)
+        figure_total += time.perf_counter() - t0
+        plt.close(fig)
+    rows.append(dict(name=f"{insect}: all figures (construction + savefig)", value=figure_total,
+                     unit="s", baseline=3.0, ratio=3.0 / figure_total,
+                     note="target ≤ 3 s (ratio = 3 s / ours)"))
+    # ---- same-run baseline: the work removed --------------------------------------------
+    fd = an.stability.floquet
+    t = np.linspace(0.0, fd.period, points)
+    modes = range(len(fd.exponents))
+    t0 = time.perf_counter()
+    for _ in range(2):
+        floquet(an.sys)
+    refloquet = time.perf_counter() - t0
+    fresh = floquet(an.sys)
+    t0 = time.perf_counter()
+    for j in modes:
+        fresh.__dict__.pop("_transition_cache", None)  # main: one propagation per mode
+        fresh.mode(j, t)
+    per_mode = time.perf_counter() - t0
+    fresh.__dict__.pop("_transition_cache", None)
+    t0 = time.perf_counter()
+    for j in modes:
+        fresh.mode(j, t)
+    shared = time.perf_counter() - t0
+    rows.append(dict(name=f"{insect}: Floquet decompositions removed (2 of 3)", value=0.0,
+                     unit="s", baseline=refloquet, ratio=None,
+                     note=f"main computed them again: {refloquet:.2f} s saved"))
+    rows.append(dict(name=f"{insect}: mode shapes on {points} points, all modes", value=shared,
+                     unit="s", baseline=per_mode, ratio=per_mode / shared,
+                     note=f"main (one propagation per mode) {per_mode:.2f} s"))
+    return rows
+
+
 if __name__ == "__main__":
-    for row in run():
+    # python benchmarks/bench_flight.py [--stages INSECT]: the stage times of analyze alone
+    rows = analyze_stages(sys.argv[2]) if sys.argv[1:2] == ["--stages"] else run()
+    for row in rows:
         ratio = float("nan") if row["ratio"] is None else row["ratio"]
         print(f"{row['name']:<62s} {row['value']:9.3f} {row['unit']:<3s} "
               f"ratio {ratio:7.2f}  {row['note']}")

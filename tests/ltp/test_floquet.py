@@ -204,3 +204,27 @@ def test_exponents_agree_with_hill_harmonic_operator():
     fd = pf.floquet(pf.ltp(A, period=T))
     by_imag = lambda z: z[np.argsort(z.imag)]  # noqa: E731
     np.testing.assert_allclose(by_imag(central), by_imag(fd.exponents), atol=1e-10)
+
+
+def test_modes_and_factor_on_one_grid_share_the_transition():
+    # the transition factors on a grid are computed once and reused by every mode and P(t):
+    # the values are those of a cold decomposition, and they match the transition matrix
+    sys = pf.ltp(mathieu_A(2.3, 0.8, c=0.1), period=np.pi)
+    warm, cold = pf.floquet(sys), pf.floquet(sys)
+    t = np.linspace(0, 2 * np.pi, 41)
+    P = warm.P(t)
+    modes = [warm.mode(j, t) for j in range(2)]
+    assert len(warm.__dict__["_transition_cache"]) == 1
+    np.testing.assert_array_equal(P, cold.P(t))
+    cold.__dict__.pop("_transition_cache")
+    for j in range(2):
+        np.testing.assert_array_equal(modes[j], cold.mode(j, t))
+        cold.__dict__.pop("_transition_cache")
+    # p_j(t) e^{ρ_j t} = Φ(t, 0) p_j(0), Φ from P(t) e^{Rt}
+    for j in range(2):
+        Phi = np.stack([p @ sla.expm(warm.R * s) for p, s in zip(P, t)])
+        ref = (Phi @ warm.eigenvectors[:, j]) * np.exp(-warm.exponents[j] * t)[:, None]
+        np.testing.assert_allclose(modes[j], ref, atol=1e-10)
+    for k in range(10):  # a bounded cache
+        warm.P(t + k)
+    assert len(warm.__dict__["_transition_cache"]) <= 4

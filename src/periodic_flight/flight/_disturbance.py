@@ -24,7 +24,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from .._frozen import frozen_array
-from ..ltp import average, floquet
+from ..ltp import average
 from ._averaged import averaged_model
 from ._coupled import orbit_simulator
 from ._eom import STATES
@@ -286,7 +286,7 @@ def _context(model, trim, *, horizon, timepts, sys, averaged, cycle_mean, simula
     if timepts is not None or horizon is not None:  # validate before the costly parts
         _grid(timepts, horizon, [1.0])
     sys = linearize(model, trim, options=options) if sys is None else sys
-    fd = floquet(sys)
+    fd = sys.floquet()  # computed once per system (cached by LTPSystem.floquet)
     t = _grid(timepts, horizon, fd.exponents)
     averaged = averaged_model(model, trim, options=options) if averaged is None else averaged
     cycle_mean = average(sys) if cycle_mean is None else cycle_mean

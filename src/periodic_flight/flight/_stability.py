@@ -24,7 +24,6 @@ import numpy as np
 
 from .._deprecation import CallableFlag
 from .._frozen import frozen_array
-from ..ltp import floquet
 from ._averaged import averaged_model
 from ._linearize import linearize
 from ._options import NumericOptions
@@ -298,7 +297,7 @@ def stability_analysis(model, trim, *, sys=None, averaged=None, cycle_mean=None,
     """
     sys = linearize(model, trim, options=options) if sys is None else sys
     averaged = averaged_model(model, trim, options=options) if averaged is None else averaged
-    fd = floquet(sys)
+    fd = sys.floquet()  # computed once per system (cached by LTPSystem.floquet)
     derivatives = getattr(averaged, "derivatives", None)
     imbalance = (derivatives.relative_imbalance if derivatives is not None
                  else np.full(3, np.nan))

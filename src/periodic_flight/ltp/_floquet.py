@@ -241,15 +241,25 @@ class FloquetDecomposition:
         return f"FloquetDecomposition(period={self.period:g}, exponents=[{ex}])"
 
     # -- dense evaluation -----------------------------------------------------------------
-    def _propagate(self, values_at_nodes, t, rates):
-        """Evaluate columns X(t) = Φ(t, t_k) X_k e^{-rates (t - t_k)} on an array of times."""
+    def _transitions(self, t):
+        """Φ(τ_i, t_k) from the node t_k at or before τ_i = t_i mod T, one per time; cached.
+
+        The factors depend on the times only, so the modes and P(t) on the same grid (the
+        mode-shape plot draws every mode on one grid) share one propagation; the last few
+        grids are kept (immutable arrays).
+        """
         t = np.atleast_1d(np.asarray(t, dtype=float))
+        key = (t.shape, t.tobytes())
+        cache = self.__dict__.setdefault("_transition_cache", {})
+        hit = cache.get(key)
+        if hit is not None:
+            return hit
         T = self.period
         tau = np.mod(t, T)
         nodes = self.node_times
         k = np.clip(np.searchsorted(nodes, tau, side="right") - 1, 0, len(nodes) - 2)
-        n = values_at_nodes.shape[1]
-        out = np.empty((t.size, n, values_at_nodes.shape[2]), dtype=values_at_nodes.dtype)
+        n = self._node_P.shape[1]
+        phis = [None] * t.size
         order = np.lexsort((tau, k))
         last_k, last_t, Phi = -1, None, None
         for i in order:
@@ -261,8 +271,23 @@ class FloquetDecomposition:
                 for F in fs:
                     Phi = F @ Phi
                 last_t = tau[i]
+            phis[i] = Phi
+        phis = np.array(phis)
+        phis.setflags(write=False)
+        if len(cache) >= _TRANSITION_CACHE:
+            cache.pop(next(iter(cache)))
+        cache[key] = hit = (tau, k, phis)
+        return hit
+
+    def _propagate(self, values_at_nodes, t, rates):
+        """Evaluate columns X(t) = Φ(t, t_k) X_k e^{-rates (t - t_k)} on an array of times."""
+        tau, k, phis = self._transitions(t)
+        nodes = self.node_times
+        out = np.empty((tau.size, values_at_nodes.shape[1], values_at_nodes.shape[2]),
+                       dtype=values_at_nodes.dtype)
+        for i in np.lexsort((tau, k)):
             dt = tau[i] - nodes[k[i]]
-            out[i] = Phi @ values_at_nodes[k[i]]
+            out[i] = phis[i] @ values_at_nodes[k[i]]
             if rates is not None:
                 out[i] = out[i] * np.exp(-rates * dt)[None, :]
         return out
@@ -402,6 +427,10 @@ class FloquetDecomposition:
         from ._plot import floquet_plot
 
         return floquet_plot(self, modes=modes, points=points, fig=fig)
+
+
+#: Time grids whose transition factors a decomposition keeps (:meth:`_transitions`).
+_TRANSITION_CACHE = 4
 
 
 def _cyclic_null_vectors(times, factors, rho, count, rng):

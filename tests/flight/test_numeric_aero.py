@@ -181,6 +181,39 @@ def test_base_must_be_symbolic():
         NumericOptions(base=_NumericOnly(TRIM_STANDIN))
 
 
+class _Scaled(AeroModel):
+    """A symbolic model whose loads (so all its derivatives) are ``factor`` times another's."""
+
+    name = "scaled"
+
+    def __init__(self, inner, factor):
+        self.inner, self.factor = inner, factor
+
+    def loads(self, wing, t, x, xdot=None):
+        return self.factor * self.inner.loads(wing, t, x, xdot)
+
+
+def test_secant_steps_converge_where_the_plain_defect_correction_diverges(insect):
+    # base = 0.45 × the numeric model: the defect correction's rate 1 - J_base⁻¹ J_num is
+    # 1 - 1/0.45 = -1.22, measured as the residual's growth 1.22 per plain iteration
+    qs = QuasiSteady(added_mass="none")
+    direct = trim(FlightModel(insect, qs))  # the independent solution
+    start = {n: direct.params[n] for n in direct.free}
+    options = {"base": _Scaled(qs, 0.45), "start": start}
+    model = FlightModel(insect, _NumericOnly(qs))
+    with pytest.raises(TrimError, match="grew three times") as info:
+        trim_numeric(model, secant=False, **options)
+    assert np.all(np.diff(info.value.residuals) / info.value.residuals[:-1]
+                  == pytest.approx(0.22, abs=0.03))
+    h = trim_numeric(model, trim_tol=1e-6, **options)
+    assert h.residual < 1e-6 and h.iterations <= 6
+    assert h.residual_history[1] > h.residual_history[0]  # the growth that starts the steps
+    for name in h.free:
+        assert np.degrees(h.params[name] - direct.params[name]) == pytest.approx(
+            0.0, abs=2e-3), name
+    assert h.x0 == pytest.approx(direct.x0, abs=1e-5)
+
+
 # ---- derivatives by ±Δ runs ---------------------------------------------------------------
 def test_trim_orbit_is_an_orbit_of_the_tabulated_model(insect, smooth):
     _, tr, numeric = smooth

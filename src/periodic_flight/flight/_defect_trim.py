@@ -26,6 +26,26 @@ The numeric trim residual (what is measured, cheaply)
     in the units of §5 (u, w per U, q per wingbeat, θ in rad): the periodicity defect and the
     mean conditions of §8 at the current unknowns (x_k(0), p_k), i.e. the shooting residual of
     the numeric hover to first order in the change of loads. It needs no further numeric run.
+
+Secant (Broyden) steps where the base model's Jacobian is too far off
+    With G(ΔL) the new table of one iteration (trim of ``base + ΔL``, numeric run on its
+    orbit, ``L_num - L_base``) and f(ΔL) = G(ΔL) - ΔL (tables in §5 units, flattened), the
+    trim is the root f = 0 and the plain iteration ΔL ← ΔL + f is Newton's step with the
+    inverse Jacobian H₀ = -1: the Jacobian the base model implies (G' = 0, i.e. J_num =
+    J_base). Its rate is the spectral radius of 1 - J_base⁻¹ J_num; above 1 it diverges.
+    Once the residual r grows (``NumericOptions.secant``, default on; until then the plain
+    iteration with Anderson mixing runs unchanged), each further table is
+
+        ΔL_t = ΔL_a - λ H f_a,
+        H ← H + (s - H y) sᵀH / (sᵀ H y),   s = ΔL_t - ΔL_a,  y = f_t - f_a
+
+    (Broyden's "good" update of the inverse Jacobian, H seeded by H₀ and the pairs of all
+    the iterations so far), a the accepted iteration (least r). Backtracking: a trial that
+    lowers r is accepted and λ doubles (at most 1), otherwise λ halves; below λ = 1/16 the
+    iteration raises :class:`TrimError`. G depends on ΔL only through the 7 trim unknowns,
+    so f' = -1 + (rank ≤ 7) and a few secant pairs correct H₀ in the directions that matter.
+    Measured: a base model 0.45 × the numeric one (rate -1.22: the plain iteration's
+    residual grows 22 % per step) reaches 4e-6 in 3 iterations (dronefly, trim_tol 1e-4).
 """
 
 from __future__ import annotations
@@ -152,7 +172,7 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
         used; a symbolic model works too, as a check).
     options : NumericOptions, optional
         ``base``, ``trim_tol``, ``max_iter``, ``samples``, ``interpolation``, ``anderson``,
-        ``start`` (see :class:`NumericOptions`).
+        ``secant``, ``start`` (see :class:`NumericOptions`).
     free, fixed, x0, params
         As :func:`trim` (free kinematic parameters, values of the fixed ones, first guesses).
     progress : callable, optional
@@ -172,9 +192,10 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
     Raises
     ------
     TrimError
-        If the residual is not below ``trim_tol`` after ``max_iter`` iterations, if it grows
-        three times in a row (the iteration diverges: the base model's derivatives are too far
-        from the numeric model's), or if a symbolic trim fails; with the residual history.
+        If the residual is not below ``trim_tol`` after ``max_iter`` iterations, if the
+        secant steps halved to 1/16 of their length still raise it (with ``secant=False``: if
+        it grows three times in a row), or if a symbolic trim fails; with the residual
+        history.
 
     Notes
     -----
@@ -189,6 +210,9 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
     when the residual grows. The map depends on ΔL only through the 7 trim unknowns, so a
     small memory captures it; the residual is always that of the orbit the last numeric run
     was made on.
+
+    Once the residual grows, Broyden (secant) steps with backtracking take over (module
+    notes), seeded by the base model's Jacobian and the secant pairs of the iterations so far.
     """
     options = options or NumericOptions()
     base = options.base if options.base is not None else QuasiSteady()
@@ -212,6 +236,8 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
         return FlightModel(insect, CorrectedAero.from_samples(
             base, phase, table, period, options.interpolation), gravity=model.gravity)
 
+    points: list = []  # (table, f, r) of every iteration, tables and f scaled to §5 units
+    secant: _Secant | None = None
     for k in range(int(options.max_iter)):
         try:
             tr = shooting_trim(corrected(correction), x0=guess_x, params=guess_p, **trims)
@@ -235,18 +261,33 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
             f"{r:.3e} ({angles})")
         if r < options.trim_tol:
             return _result(tr, model, base, phase, numeric, new, history)
+        points.append(((correction / scale).ravel(), ((new - correction) / scale).ravel(), r))
         grew = grew + 1 if len(history) > 1 and r > history[-2] else 0
-        if grew >= 3:
-            break
-        if grew:
-            memory.clear()
-        correction = _anderson(memory, correction, new, scale, int(options.anderson))
+        if secant is None and grew and options.secant:
+            secant = _Secant(points)
+            say(f"{insect.name}: the residual grew; secant (Broyden) steps from now on")
+        if secant is not None:
+            step = secant.next(*points[-1])
+            if step is None:
+                break
+            correction = step.reshape(correction.shape) * scale
+        else:
+            if grew >= 3:
+                break
+            if grew:
+                memory.clear()
+            correction = _anderson(memory, correction, new, scale, int(options.anderson))
         guess_x, guess_p = tr.x0, {n: tr.params[n] for n in tr.free}
-    why = ("diverges (the residual grew three times in a row)" if grew >= 3 else
-           f"did not reach trim_tol={options.trim_tol:g} in {len(history)} iterations")
+    if secant is not None and len(history) < int(options.max_iter):
+        why = (f"diverges (the secant step, halved to {secant.smallest:g} of its length, "
+               "still raised the residual)")
+    elif grew >= 3 and secant is None:
+        why = "diverges (the residual grew three times in a row)"
+    else:
+        why = f"did not reach trim_tol={options.trim_tol:g} in {len(history)} iterations"
+    shown = np.array2string(np.asarray(history), formatter={"float_kind": "{:.3g}".format})
     raise TrimError(
-        f"defect correction of {name} on {base.name} {why}; residual history "
-        f"{np.array2string(np.asarray(history), precision=3)}", history,
+        f"defect correction of {name} on {base.name} {why}; residual history {shown}", history,
         "raise NumericOptions.max_iter, or use a base model whose derivatives are closer to "
         "the numeric model's (the iteration contracts by ‖1 - J_base⁻¹ J_num‖ per step)")
 
@@ -277,6 +318,48 @@ def _anderson(memory: list, current, new, scale, depth: int) -> np.ndarray:
     dG = np.column_stack([b[1] - a[1] for a, b in zip(memory[:-1], memory[1:])])
     gamma = np.linalg.lstsq(dF, f, rcond=None)[0]
     return (g - dG @ gamma).reshape(new.shape) * scale
+
+
+class _Secant:
+    r"""Broyden's "good" update of the inverse Jacobian of ``f(ΔL) = G(ΔL) - ΔL``, backtracking.
+
+    ``H`` starts at ``-1`` (the plain defect correction, i.e. the base model's Jacobian) and
+    takes the secant pairs of all the iterations so far; each trial is ``ΔL_a + λ s``,
+    ``s = -H f_a`` from the accepted point a (the one of least residual). A trial that lowers
+    the residual is accepted (λ doubles, at most 1); one that does not halves λ. Every trial
+    updates ``H`` with ``(ΔL_t - ΔL_a, f_t - f_a)``. Below λ = 1/16, :meth:`next` gives None.
+    """
+
+    def __init__(self, points: list):
+        self.H = -np.eye(points[0][0].size)
+        for (x0, f0, _), (x1, f1, _) in zip(points[:-1], points[1:]):
+            self._update(x1 - x0, f1 - f0)
+        self.accepted = min(points, key=lambda p: p[2])
+        self.lam = 1.0
+        self.smallest = 1.0
+        self.pending = self.accepted is not points[-1]  # points[-1] is a failed full step
+
+    def _update(self, s, y):
+        Hy = self.H @ y
+        den = s @ Hy
+        if abs(den) > 1e-12 * np.linalg.norm(s) * np.linalg.norm(Hy):
+            self.H += np.outer(s - Hy, s @ self.H) / den
+
+    def next(self, x, f, r):
+        """The next table (scaled, flat) after the trial ``(x, f, r)``, or None."""
+        xa, fa, ra = self.accepted
+        if x is not xa and not self.pending:
+            self._update(x - xa, f - fa)
+            if r < ra:
+                self.accepted, self.lam = (x, f, r), min(1.0, 2.0 * self.lam)
+            else:
+                self.lam /= 2.0
+        self.pending = False
+        self.smallest = min(self.smallest, self.lam)
+        if self.lam < 1.0 / 16.0:
+            return None
+        xa, fa, _ = self.accepted
+        return xa - self.lam * (self.H @ fa)
 
 
 def _result(tr: TrimResult, model: FlightModel, base, phase, numeric, correction,

@@ -57,6 +57,10 @@ class NumericOptions:
         Most defect-correction iterations (numeric evaluations).
     anderson : int
         Memory of the Anderson acceleration of the defect correction (0: plain iteration).
+    secant : bool
+        Once the numeric trim residual grows, continue the defect correction with Broyden
+        (secant) steps and backtracking (``flight/_defect_trim.py``); ``False``: the
+        iteration as before, which stops when the residual grows three times in a row.
     base : AeroModel, optional
         Symbolic base model of the defect correction; default
         :class:`~periodic_flight.aero.QuasiSteady` with its default coefficients.
@@ -85,6 +89,7 @@ class NumericOptions:
     trim_tol: float = 1e-4
     max_iter: int = 15
     anderson: int = 3
+    secant: bool = True
     base: AeroModel | None = None
     start: Mapping | None = None
 

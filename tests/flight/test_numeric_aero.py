@@ -206,8 +206,8 @@ def test_secant_steps_converge_where_the_plain_defect_correction_diverges(insect
     assert np.all(np.diff(info.value.residuals) / info.value.residuals[:-1]
                   == pytest.approx(0.22, abs=0.03))
     h = trim_numeric(model, trim_tol=1e-6, **options)
-    assert h.residual < 1e-6 and h.iterations <= 6
-    assert h.residual_history[1] > h.residual_history[0]  # the growth that starts the steps
+    assert h.residual < 1e-6 and h.iterations <= 8
+    assert np.all(np.diff(h.residual_history[:3]) > 0)  # the growth that starts the steps
     for name in h.free:
         assert np.degrees(h.params[name] - direct.params[name]) == pytest.approx(
             0.0, abs=2e-3), name

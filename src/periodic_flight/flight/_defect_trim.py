@@ -33,8 +33,10 @@ Secant (Broyden) steps where the base model's Jacobian is too far off
     trim is the root f = 0 and the plain iteration ΔL ← ΔL + f is Newton's step with the
     inverse Jacobian H₀ = -1: the Jacobian the base model implies (G' = 0, i.e. J_num =
     J_base). Its rate is the spectral radius of 1 - J_base⁻¹ J_num; above 1 it diverges.
-    Once the residual r grows (``NumericOptions.secant``, default on; until then the plain
-    iteration with Anderson mixing runs unchanged), each further table is
+    Once the residual r grows twice in a row (``NumericOptions.secant``, default on; until
+    then the plain iteration with Anderson mixing runs unchanged, so a case that converges
+    with a single growth, like the dronefly with the vortex lattice, is not changed), each
+    further table is
 
         ΔL_t = ΔL_a - λ H f_a,
         H ← H + (s - H y) sᵀH / (sᵀ H y),   s = ΔL_t - ΔL_a,  y = f_t - f_a
@@ -45,7 +47,9 @@ Secant (Broyden) steps where the base model's Jacobian is too far off
     iteration raises :class:`TrimError`. G depends on ΔL only through the 7 trim unknowns,
     so f' = -1 + (rank ≤ 7) and a few secant pairs correct H₀ in the directions that matter.
     Measured: a base model 0.45 × the numeric one (rate -1.22: the plain iteration's
-    residual grows 22 % per step) reaches 4e-6 in 3 iterations (dronefly, trim_tol 1e-4).
+    residual grows 22 % per step) reaches 6.3e-6 at the 4th iteration (dronefly, trim_tol
+    1e-4), 1.1e-7 at the 8th (trim_tol 1e-6). The hawkmoth with the vortex lattice: from
+    diverging to a slow, noisy decrease (0.0017 after 15 iterations; docs/trim.rst).
 """
 
 from __future__ import annotations
@@ -211,8 +215,9 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
     small memory captures it; the residual is always that of the orbit the last numeric run
     was made on.
 
-    Once the residual grows, Broyden (secant) steps with backtracking take over (module
-    notes), seeded by the base model's Jacobian and the secant pairs of the iterations so far.
+    Once the residual grows twice in a row, Broyden (secant) steps with backtracking take
+    over (module notes), seeded by the base model's Jacobian and the secant pairs of the
+    iterations so far.
     """
     options = options or NumericOptions()
     base = options.base if options.base is not None else QuasiSteady()
@@ -263,9 +268,9 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
             return _result(tr, model, base, phase, numeric, new, history)
         points.append(((correction / scale).ravel(), ((new - correction) / scale).ravel(), r))
         grew = grew + 1 if len(history) > 1 and r > history[-2] else 0
-        if secant is None and grew and options.secant:
+        if secant is None and grew >= 2 and options.secant:
             secant = _Secant(points)
-            say(f"{insect.name}: the residual grew; secant (Broyden) steps from now on")
+            say(f"{insect.name}: the residual grew twice; secant (Broyden) steps from now on")
         if secant is not None:
             step = secant.next(*points[-1])
             if step is None:

@@ -58,9 +58,10 @@ class NumericOptions:
     anderson : int
         Memory of the Anderson acceleration of the defect correction (0: plain iteration).
     secant : bool
-        Once the numeric trim residual grows, continue the defect correction with Broyden
-        (secant) steps and backtracking (``flight/_defect_trim.py``); ``False``: the
-        iteration as before, which stops when the residual grows three times in a row.
+        Once the numeric trim residual grows twice in a row, continue the defect correction
+        with Broyden (secant) steps and backtracking (``flight/_defect_trim.py``);
+        ``False``: the iteration as before, which stops when the residual grows three times
+        in a row.
     base : AeroModel, optional
         Symbolic base model of the defect correction; default
         :class:`~periodic_flight.aero.QuasiSteady` with its default coefficients.

@@ -49,7 +49,7 @@ Secant (Broyden) steps where the base model's Jacobian is too far off
     Measured: a base model 0.45 × the numeric one (rate -1.22: the plain iteration's
     residual grows 22 % per step) reaches 6.3e-6 at the 4th iteration (dronefly, trim_tol
     1e-4), 1.1e-7 at the 8th (trim_tol 1e-6). The hawkmoth with the vortex lattice: from
-    diverging to a slow, noisy decrease (0.0017 after 15 iterations; docs/trim.rst).
+    diverging to a noisy decrease (3.6e-4 after 15 iterations; docs/trim.rst).
 """
 
 from __future__ import annotations

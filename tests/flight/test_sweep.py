@@ -16,7 +16,7 @@ from periodic_flight.aero import QuasiSteady
 from periodic_flight.cli import main
 from periodic_flight.flight import analyze, load_insect, sweep
 from periodic_flight.flight._sweep_grid import axis, point_insect
-from periodic_flight.flight._sweep_point import analyse_point
+from periodic_flight.flight._sweep_point import analyse_point, point_key
 from periodic_flight.flight._units import reference_scales
 
 
@@ -190,3 +190,11 @@ def test_outputs(small_sweep, tmp_path):
     assert {"map_axes.png", "map_nondimensional.png"} <= set(paths)
     # the wing-to-body mass ratio is 2 m_w / m_b, the dronefly's 1.28 %
     assert res.values("wing_mass_ratio")[0] == pytest.approx(2 * 0.56 / 87.76, rel=1e-12)
+
+
+def test_cache_key_follows_every_model_option():
+    """A model with other options must not reuse the default model's cached points."""
+    ins = load_insect("dronefly")
+    keys = {point_key(ins, repr(m), True)
+            for m in (QuasiSteady(), QuasiSteady(munk_moment=False), QuasiSteady(n_span=16))}
+    assert len(keys) == 3

@@ -235,7 +235,7 @@ def sweep(insect, vary, *, aero="quasi-steady", log=(), hold: Mapping | None = N
         raise ValueError(f"aero={model.name!r}: a sweep needs a symbolic aerodynamic model "
                          "(its hovers are continued by shooting)")
     shape, values, insects = grid(data, axes)
-    keys = {ij: point_key(ins, model.name, nearest) for ij, ins in insects.items()}
+    keys = {ij: point_key(ins, repr(model), nearest) for ij, ins in insects.items()}
     if cache is not None:
         Path(cache).mkdir(parents=True, exist_ok=True)
     chains = _chains(shape, insects, keys)

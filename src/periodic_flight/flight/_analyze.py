@@ -285,6 +285,9 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
     if not symbolic and nearest:
         notes.append("no nearest hover for numeric aerodynamic models: the defect-"
                      "correction trim raises TrimError if the hover does not exist")
+    if isinstance(hover, (str, os.PathLike)):  # checked before any expensive stage
+        say(f"{data.name}: hover read from {hover}")
+        hover = load_hover(hover, model)
     comparison = None
     if not symbolic and compare:
         say(f"{data.name}: the base model's hover beside {name}'s")
@@ -299,10 +302,7 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
                          + ", ".join(f"{k} = {comparison.trim.params_deg[k]:.2f}°"
                                      for k in start) + ")")
         watch.lap("comparison")
-    if isinstance(hover, (str, os.PathLike)):
-        say(f"{data.name}: hover read from {hover}")
-        hover = load_hover(hover, model)
-    elif hover is None:
+    if hover is None:
         say(f"{data.name}: trim ({name}{'' if symbolic else ', by defect correction'})")
         hover = (nearest_hover(model, max_integration_time=max_integration_time,
                                  progress=solver_progress)

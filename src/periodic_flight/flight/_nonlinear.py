@@ -125,8 +125,6 @@ class FlightSystem(control.NonlinearIOSystem):
         self._g_eval()
         return self._dxdot.copy()
 
-    def _out(self, t, x, u):
-        return np.asarray(x, dtype=float).reshape(-1)
 
     def feedback(self, other=1, sign=-1, params=None, **kwargs):
         r"""Feedback loop ``δp = r + sign · other(δx)``, the signal names kept.

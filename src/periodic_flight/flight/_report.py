@@ -330,7 +330,7 @@ def _gaps(an, paper, pap_f, ours_f) -> list:
                 f"{an.aero} model differ from those of the 3D flow.")
         m_u = an.averaged.derivatives.state_derivatives[2, 0]
         text += f" Here ∂M̄/∂u = {m_u:+.2f} (averaged model, units of flight-model §5)."
-        if qs:
+        if qs and an.insect.name == "dronefly":
             split = DRONEFLY_M_U_SPLIT
             parts = ", ".join(f"{v:+.2f} {k}" for k, v in split.items())
             text += (f" At the dronefly hover it splits into {parts} (of "

@@ -36,12 +36,18 @@ def test_disk_area_is_the_swept_area(wing):
                                math.radians(107.1) * 0.0112**2, rtol=1e-9)
 
 
-def test_loads_end_to_end_and_cache(wing, tmp_path):
+def test_loads_end_to_end_and_cache(wing, tmp_path, monkeypatch):
     model = VortexLattice(n_chord=2, n_span=3, steps_per_cycle=12, cycle_tol=10.0,
                           max_cycles=2, cache=tmp_path)
     t = np.linspace(0.0, wing.period, 7, endpoint=False)
     loads = model.loads_numeric(wing, t, np.zeros((t.size, 4)))
     assert loads.shape == (7, 3) and np.isfinite(loads).all()
+    import periodic_flight.cfd.vlm._periodic as periodic
+
+    def _no_run(*args, **kwargs):
+        raise AssertionError("the second call must come from the cache")
+
+    monkeypatch.setattr(periodic, "simulate", _no_run)
     res = model.wingbeat_loads(wing, t, np.zeros((t.size, 4)))  # from the cache
     np.testing.assert_allclose(res.at(t / wing.period), loads)
     # the wings must carry an upward force (Z_A < 0) in the mean

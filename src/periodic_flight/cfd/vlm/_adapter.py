@@ -19,14 +19,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...aero import AeroModel, Tabulated, WingMotion
+from ...aero import AeroModel, WingMotion
 from .._adapter._cache import RunCache
 from .._adapter._section import periodic_samples, plot_loads
 from .._adapter._section_motion import wing_frames
-from ._batch import LatticeRun, run_batch
+from ._batch import LatticeRun, checked_periodic, run_batch
 from ._coupled import CoupledLattice
 from ._lattice import Lattice, planform_lattice
-from ._periodic import not_periodic
 from ._solver import VLMProblem, VLMState
 
 __all__ = ["RESTART_TOL", "VortexLattice", "WingbeatLoads"]
@@ -241,11 +240,8 @@ class VortexLattice(AeroModel):
             Not periodic within ``max_cycles`` (with the changes), or the flow blew up.
         """
         n = self.steps_per_cycle
-        out = self._run_from_rest(wing, t, x)
-        changes = out["changes"]
-        if not (changes.size and changes[-1] < self.cycle_tol):
-            raise not_periodic(changes, self.cycle_tol, out["cycles"] * wing.period)
-        loads = out["loads"]
+        out = checked_periodic(self._run_from_rest(wing, t, x), self.cycle_tol, wing.period)
+        changes, loads = out["changes"], out["loads"]
         return WingbeatLoads(phase=np.arange(1, n + 1) / n, loads=loads[-1],
                              cycles=int(out["cycles"]), changes=changes,
                              cycle_means=loads.mean(axis=1))
@@ -327,18 +323,6 @@ class VortexLattice(AeroModel):
                                   / call[0].period)
                 for call, r in zip(calls, out)]
 
-    def tabulate(self, wing: WingMotion, phase, orbit, delta, *, xdot=None,
-                 executor=None) -> Tabulated:
-        r"""Orbit loads and ±Δ derivatives, the ±Δ runs restarted from the orbit's flow.
-
-        As :meth:`periodic_flight.aero.AeroModel.tabulate` (its arguments and result): the
-        orbit x₀(t) and x₀(t) ± Δ_j e_j, j in (u, w, q), through :meth:`loads_many`, so the
-        orbit is run from rest until periodic (``cycle_tol``) and the six ±Δ runs (and the
-        orbit itself) continue from its periodic flow until their change is below
-        :data:`RESTART_TOL`; ``∂L_i/∂x_j = (L_i⁺ − L_i⁻)/(2Δ_j)`` (flight-model §9).
-        """
-        return super().tabulate(wing, phase, orbit, delta, xdot=xdot, executor=executor)
-
     def periodic_flow(self, wing: WingMotion, t, x) -> VLMState:
         """The flow at the end of the periodic run of ``x(t)`` (that of :meth:`loads_numeric`).
 
@@ -348,10 +332,7 @@ class VortexLattice(AeroModel):
             At a whole number of wingbeats (a cache hit after :meth:`loads_numeric`).
         """
         out = self._run_from_rest(wing, t, x)
-        changes = out["changes"]
-        if not (changes.size and changes[-1] < self.cycle_tol):
-            raise not_periodic(changes, self.cycle_tol, out["cycles"] * wing.period)
-        return out["state"]
+        return checked_periodic(out, self.cycle_tol, wing.period)["state"]
 
     def coupled_flow(self, wing: WingMotion, body, *, t0: float = 0.0,
                      initial_flow=None) -> CoupledLattice:

@@ -92,7 +92,8 @@ def _restart_task(run: LatticeRun, base: dict, settings: dict) -> dict:
     return {"loads": out["loads"][-1], "changes": out["changes"], "cycles": out["cycles"]}
 
 
-def _checked(out: dict, cycle_tol: float, period: float) -> dict:
+def checked_periodic(out: dict, cycle_tol: float, period: float) -> dict:
+    """``out`` (a run's dict with ``changes`` and ``cycles``), or VLMError if not periodic."""
     changes = np.asarray(out["changes"])
     if not (changes.size and changes[-1] < cycle_tol):
         raise not_periodic(changes, cycle_tol, out["cycles"] * period)
@@ -144,10 +145,10 @@ def run_batch(runs, *, cycles: int, cycle_tol: float, restart_tol: float, cache_
         tasks = []
         for members in groups.values():
             first = runs[members[0]]
-            base = _checked(first.from_rest(cycles=cycles, cycle_tol=cycle_tol,
+            base = checked_periodic(first.from_rest(cycles=cycles, cycle_tol=cycle_tol,
                                             cache_dir=cache_dir, progress=progress),
                             cycle_tol, first.period)
-            base = _checked(first.restarted(base, **settings), restart_tol, first.period)
+            base = checked_periodic(first.restarted(base, **settings), restart_tol, first.period)
             results[members[0]] = {"loads": base["loads"][-1], "changes": base["changes"],
                                    "cycles": base["cycles"]}
             if bar is not None:
@@ -158,7 +159,7 @@ def run_batch(runs, *, cycles: int, cycle_tol: float, restart_tol: float, cache_
             executor = pool = ProcessPoolExecutor(max_workers=workers)
         if executor is None:
             for k, base in tasks:
-                results[k] = _checked(_restart_task(runs[k], base, settings), restart_tol,
+                results[k] = checked_periodic(_restart_task(runs[k], base, settings), restart_tol,
                                       runs[k].period)
                 if bar is not None:
                     bar.update(1)
@@ -166,7 +167,7 @@ def run_batch(runs, *, cycles: int, cycle_tol: float, restart_tol: float, cache_
             futures = [(k, executor.submit(_restart_task, runs[k], base, settings))
                        for k, base in tasks]
             for k, future in futures:
-                results[k] = _checked(future.result(), restart_tol, runs[k].period)
+                results[k] = checked_periodic(future.result(), restart_tol, runs[k].period)
                 if bar is not None:
                     bar.update(1)
     finally:

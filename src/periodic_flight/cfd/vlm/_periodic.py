@@ -179,10 +179,12 @@ def advance_cycles(problem: VLMProblem, cycle_frames, state: VLMState | None, lo
         run = simulate(problem, cycle_frames(k, state), initial=state, callback=cb)
         state = run.final
         loads.append(_body_loads(run)[1:])
-        changes = cycle_changes(np.array(loads))
+        # the newest cycle against the one before (δ of cycle_changes, not all of them again)
+        change = (cycle_change(_cycle(loads[-1]), _cycle(loads[-2])) if len(loads) > 1
+                  else None)
         if bar is not None:
-            bar.set_postfix(cycle=k + 1, change=f"{changes[-1]:.2g}" if changes.size else "-")
-        if cycle_tol is not None and changes.size and changes[-1] < cycle_tol:
+            bar.set_postfix(cycle=k + 1, change="-" if change is None else f"{change:.2g}")
+        if cycle_tol is not None and change is not None and change < cycle_tol:
             break
     return state, loads
 

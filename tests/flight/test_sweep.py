@@ -198,3 +198,17 @@ def test_cache_key_follows_every_model_option():
     keys = {point_key(ins, repr(m), True)
             for m in (QuasiSteady(), QuasiSteady(munk_moment=False), QuasiSteady(n_span=16))}
     assert len(keys) == 3
+
+
+def test_cli_bad_out_fails_before_any_work(capsys, tmp_path, monkeypatch):
+    import periodic_flight.flight._sweep as sweep_module
+
+    def _no_sweep(*args, **kwargs):
+        raise AssertionError("the sweep must not start")
+
+    monkeypatch.setattr(sweep_module, "sweep", _no_sweep)
+    a_file = tmp_path / "a_file"
+    a_file.write_text("x")
+    rc = main(["sweep", "dronefly", "--vary", "wing.mass=1x:2x:3", "--out", str(a_file)])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.startswith("error:") and "--out" in err and len(err.splitlines()) == 1

@@ -30,13 +30,14 @@ def _hold(items) -> dict:
 def _sweep(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from .._staging import check_output_folder
     from ._insect import InsectDataError
     from ._sweep import sweep
 
     try:
         if args.workers is not None and args.workers < 1:
             raise ValueError(f"--workers {args.workers}: use 1 or more")
-        out = Path(args.out)
+        out = check_output_folder(Path(args.out), what="--out")  # before the (long) sweep
         res = sweep(args.insect, args.vary, aero=args.aero, log=args.log or (),
                     hold=_hold(args.hold), nearest=not args.no_nearest, workers=args.workers,
                     cache=None if args.no_cache else out / "cache", progress=not args.quiet)

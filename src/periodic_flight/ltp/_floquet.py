@@ -275,7 +275,7 @@ class FloquetDecomposition:
         phis = np.array(phis)
         phis.setflags(write=False)
         if len(cache) >= _TRANSITION_CACHE:
-            cache.pop(next(iter(cache)))
+            cache.pop(next(iter(cache)), None)  # None: another thread evicted it first
         cache[key] = hit = (tau, k, phis)
         return hit
 

@@ -241,6 +241,14 @@ def test_hover_from_an_earlier_run(analysis, dronefly_model, tmp_path):
     (tmp_path / "bad.json").write_text("[1, 2]")
     with pytest.raises(ValueError, match="no 'hover_record'"):
         analyze(dronefly_model, hover=tmp_path / "bad.json")
+    # a nearest-hover entry with a key missing: the promised ValueError, not a KeyError
+    import json
+
+    data = json.loads(paths["summary.json"].read_text(encoding="utf-8"))
+    data["hover_record"]["nearest"] = {"vary": "stroke_amplitude"}
+    (tmp_path / "cut.json").write_text(json.dumps(data), encoding="utf-8")
+    with pytest.raises(ValueError, match="malformed hover record"):
+        analyze(dronefly_model, hover=tmp_path / "cut.json")
 
 
 def test_truncation_warning_is_surfaced(analysis):

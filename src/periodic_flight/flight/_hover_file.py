@@ -113,6 +113,13 @@ def load_hover(path, model: FlightModel):
                              f"{RECORD_VERSION}")
         insect, aero, fp = rec["insect"], rec["aero"], rec["fingerprint"]
         free, params, x0 = tuple(rec["free"]), dict(rec["params_rad"]), list(rec["x0"])
+        n = rec.get("nearest")
+        nearest = None if n is None else NearestChange(
+            n["vary"], n["original"], n["value"], n["change"], n["fold_change"],
+            n["max_weight_fraction"], 0.0)
+        if nearest is not None and not math.isclose(params.get(n["vary"], math.nan),
+                                                     n["value"], rel_tol=1e-12):
+            raise ValueError("nearest value differs from its kinematic parameter")
     except (KeyError, TypeError, AttributeError, ValueError) as exc:
         raise ValueError(f"{where}: malformed hover record ({exc}); rerun the analysis "
                          "without --hover") from exc
@@ -130,12 +137,4 @@ def load_hover(path, model: FlightModel):
     fixed = {k: v for k, v in params.items() if k not in free}
     trim = shooting_trim(model, free=free, fixed=fixed, x0=x0,
                          params={k: params[k] for k in free})
-    n = rec.get("nearest")
-    if n is None:
-        return trim
-    nearest = NearestChange(n["vary"], n["original"], n["value"], n["change"],
-                            n["fold_change"], n["max_weight_fraction"], 0.0)
-    if not math.isclose(params.get(n["vary"], math.nan), n["value"], rel_tol=1e-12):
-        raise ValueError(f"{where}: malformed hover record (nearest value differs from "
-                         "its kinematic parameter); rerun the analysis without --hover")
-    return dataclasses.replace(trim, nearest=nearest)
+    return trim if nearest is None else dataclasses.replace(trim, nearest=nearest)

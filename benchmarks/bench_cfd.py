@@ -1,30 +1,33 @@
 """Benchmarks of the CFD wing-section solver.
 
-``run()`` returns a list of dicts (name, value, unit, baseline, ratio, note):
+``run()`` returns rows of ``benchmarks/_rows.py`` (ratio = value / baseline, baselines
+measured in the same process; absolute goals in ``target``):
 
 * ``cfd_step_ns_per_point``: cost of one time step (Poisson solve, convection, ADI diffusion,
   boundary values, loads every fifth step as ``simulate`` records them) per grid point on the
   default 97 × 128 ellipse grid, hovering at Re 150; baseline: the same step of the first
   implementation (commit ``f572ba7``, read from git into a temporary package) timed in the
-  same process, interleaved, best of several rounds; ratio = old / new (speed-up);
+  same process, interleaved, best of several rounds; ratio = new / old (below 1: faster);
 * ``cfd_step_bandwidth_bound_ns_per_point``: what the step would cost if it did nothing but
   move its bytes: :data:`STEP_BYTES_PER_POINT` (8-byte reads and writes per grid point, counted
   from the code of one step, see below) divided by the bandwidth of ``np.copyto`` on arrays of
   the grid's size (they stay in cache, as the step's arrays do) measured in the same process;
-  ratio = measured step / this bound (how far the step is from streaming speed: Python
-  overhead of ~150 numpy and LAPACK calls, the serial recurrences of the tridiagonal solves,
-  the FFT arithmetic);
-* ``cfd_copy_bandwidth_GBps``: the copy bandwidth itself, in cache (baseline: a 64 MB copy,
-  main memory);
-* ``cfd_step_implicit_ns_per_point``: the default step (no-slip at the new time level), against
-  the lagged step above; ratio = the extra cost per step;
+  baseline: the measured (lagged) step above; ratio = bound / measured step (the fraction of
+  streaming speed the step reaches; the rest is Python overhead of ~150 numpy and LAPACK
+  calls, the serial recurrences of the tridiagonal solves, the FFT arithmetic);
+* ``cfd_copy_bandwidth_GBps``: the copy bandwidth itself, in cache; baseline: a 64 MB copy
+  (main memory); ratio = in cache / main memory;
+* ``cfd_step_implicit_ns_per_point``: the default step (no-slip at the new time level);
+  baseline: the lagged step above; ratio = the extra cost per step;
 * ``cfd_hover_cycle_s``: wall time of one hovering wingbeat (Re 150, ``simulate`` as the
-  ``convergence`` case runs it) on the default grid; baseline: the 20 s target;
+  ``convergence`` case runs it) on the default grid; no baseline; target: issue 5's 20 s;
 * ``cfd_dronefly_wingbeat_s``: the first wingbeat of the dronefly's r₂ section (Re 782) on
   ``SectionCFD``'s default grid, implicit wall coupling; baseline: the lagged coupling in the
-  same process; ratio = speed-up (issue target: 20 s).
+  same process (ratio = implicit / lagged, below 1: faster); target: issue 5's 20 s.
 
-Run ``python benchmarks/bench_cfd.py`` (OPENBLAS_NUM_THREADS=1 on shared machines).
+Run ``python benchmarks/bench_cfd.py [--quick]`` (OPENBLAS_NUM_THREADS=1 on shared machines;
+``--quick``: the step rows only, one round of 20 steps, a structure check rather than a
+measurement).
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ import tempfile
 import time
 
 import numpy as np
+from _rows import print_rows, row
 
 import periodic_flight.cfd as cfd
 
@@ -138,42 +142,18 @@ def run(*, cycle: bool = True, dronefly: bool = True, rounds: int = 3,
     bw_dram = _copy_bandwidth(8 * 1024 * 1024, 5)
     bound_ns = STEP_BYTES_PER_POINT / bw_cache * 1e9
     out = [
-        {
-            "name": "cfd_step_ns_per_point",
-            "value": new_ns,
-            "unit": "ns",
-            "baseline": old_ns,
-            "ratio": None if old_ns is None else old_ns / new_ns,
-            "note": f"default ellipse grid {grid.shape[0]}x{grid.shape[1]}, "
-            f"{new_t * 1e3:.3f} ms a step (lagged wall vorticity, as the baseline); "
-            f"baseline: commit {BASELINE_COMMIT} in the same process (ratio = speed-up)",
-        },
-        {
-            "name": "cfd_step_implicit_ns_per_point",
-            "value": imp_t / points * 1e9,
-            "unit": "ns",
-            "baseline": new_ns,
-            "ratio": imp_t / new_t,
-            "note": "the default step (no-slip at the new time level: one more Poisson solve "
-            "and the influence-matrix solve); baseline: the lagged step; ratio = cost per step",
-        },
-        {
-            "name": "cfd_step_bandwidth_bound_ns_per_point",
-            "value": bound_ns,
-            "unit": "ns",
-            "baseline": new_ns,
-            "ratio": new_ns / bound_ns,
-            "note": f"{STEP_BYTES_PER_POINT} B per point per step / in-cache copy bandwidth; "
-            "ratio = measured step over this bound",
-        },
-        {
-            "name": "cfd_copy_bandwidth_GBps",
-            "value": bw_cache / 1e9,
-            "unit": "GB/s",
-            "baseline": bw_dram / 1e9,
-            "ratio": bw_cache / bw_dram,
-            "note": f"np.copyto of {points} doubles (in cache); baseline: 64 MB (main memory)",
-        },
+        row("cfd_step_ns_per_point", new_ns, "ns", baseline=old_ns,
+            note=f"default ellipse grid {grid.shape[0]}x{grid.shape[1]}, "
+                 f"{new_t * 1e3:.3f} ms a step (lagged wall vorticity, as the baseline); "
+                 f"baseline: commit {BASELINE_COMMIT} in the same process (ratio = new / old)"),
+        row("cfd_step_implicit_ns_per_point", imp_t / points * 1e9, "ns", baseline=new_ns,
+            note="the default step (no-slip at the new time level: one more Poisson solve "
+                 "and the influence-matrix solve); baseline: the lagged step"),
+        row("cfd_step_bandwidth_bound_ns_per_point", bound_ns, "ns", baseline=new_ns,
+            note=f"{STEP_BYTES_PER_POINT} B per point per step / in-cache copy bandwidth; "
+                 "baseline: the measured lagged step (ratio = bound / step)"),
+        row("cfd_copy_bandwidth_GBps", bw_cache / 1e9, "GB/s", baseline=bw_dram / 1e9,
+            note=f"np.copyto of {points} doubles (in cache); baseline: 64 MB (main memory)"),
     ]
     if cycle:
         motion = cfd.hovering()
@@ -181,17 +161,9 @@ def run(*, cycle: bool = True, dronefly: bool = True, rounds: int = 3,
         t0 = time.perf_counter()
         res = cfd.simulate(grid, motion, nu, period, options=cfd.SolverOptions(record_every=5))
         wall = time.perf_counter() - t0
-        out.append(
-            {
-                "name": "cfd_hover_cycle_s",
-                "value": wall,
-                "unit": "s",
-                "baseline": 20.0,
-                "ratio": wall / 20.0,
-                "note": f"one hovering cycle, Re 150, {res.steps} steps; baseline: the 20 s "
-                "target of issue 5 for one wingbeat",
-            }
-        )
+        out.append(row("cfd_hover_cycle_s", wall, "s", target=20.0,
+                       target_note="issue 5: ≤ 20 s for one wingbeat",
+                       note=f"one hovering cycle, Re 150, {res.steps} steps; no baseline"))
     if dronefly:
         out.append(_dronefly_wingbeat())
     return out
@@ -216,24 +188,17 @@ def _dronefly_wingbeat() -> dict:
                            options=opts)
         times[coupling], steps[coupling] = time.perf_counter() - t0, res.steps
     g = run.grid
-    return {
-        "name": "cfd_dronefly_wingbeat_s",
-        "value": times["implicit"],
-        "unit": "s",
-        "baseline": times["lagged"],
-        "ratio": times["lagged"] / times["implicit"],
-        "note": f"first wingbeat from rest, alpha 32 deg, Re {1 / run.nu:.0f}, SectionCFD "
-        f"default grid {g.shape[0]}x{g.shape[1]}: {steps['implicit']} steps against "
-        f"{steps['lagged']} with the lagged wall vorticity (baseline, same process); "
-        "ratio = speed-up; target of issue 5: 20 s",
-    }
+    return row(
+        "cfd_dronefly_wingbeat_s", times["implicit"], "s", baseline=times["lagged"],
+        target=20.0, target_note="issue 5: ≤ 20 s for one wingbeat",
+        note=f"first wingbeat from rest, alpha 32 deg, Re {1 / run.nu:.0f}, SectionCFD "
+             f"default grid {g.shape[0]}x{g.shape[1]}: {steps['implicit']} steps against "
+             f"{steps['lagged']} with the lagged wall vorticity (baseline, same process; "
+             "ratio = implicit / lagged)")
 
 
 if __name__ == "__main__":
-    for row in run():
-        base = float("nan") if row["baseline"] is None else row["baseline"]
-        ratio = float("nan") if row["ratio"] is None else row["ratio"]
-        print(
-            f"{row['name']:40s} {row['value']:10.4g} {row['unit']:4s} "
-            f"baseline {base:.4g}  ratio {ratio:.3g}  ({row['note']})"
-        )
+    if "--quick" in sys.argv:
+        print_rows(run(cycle=False, dronefly=False, rounds=1, steps=20))
+    else:
+        print_rows(run())

@@ -1,17 +1,19 @@
 """Benchmarks of the CFD flight adapter's derivative runs (SectionCFD.tabulate).
 
-``run()`` returns a list of dicts (name, value, unit, baseline, ratio, note):
+``run()`` returns rows of ``benchmarks/_rows.py`` (ratio = value / baseline, baselines
+measured in the same process; no row has a target):
 
 * ``cfd_tabulate_parallel_s``: wall time of the seven runs of ``tabulate`` (orbit, u±, w±, q±)
-  in a ``ProcessPoolExecutor`` over ``os.cpu_count()`` workers, against the same seven runs in
-  one process (baseline) in the same call; ratio = speed-up (ideal: min(7, cores));
-* ``cfd_tabulate_cache_hit_s``: the same call again with a warm cache, against the computing
+  in a ``ProcessPoolExecutor`` over ``os.cpu_count()`` workers; baseline: the same seven runs
+  in one process in the same call; ratio = parallel / serial (ideal: 1 / min(7, cores));
+* ``cfd_tabulate_cache_hit_s``: the same call again with a warm cache; baseline: the computing
   call (ratio = fraction of the computing time);
 * with ``dronefly=True``: the orbit loads of the dronefly held at rest at the quasi-steady trim
   kinematics (α_d = 20°, α_u = 21°, φ̄ = 3°) on the adapter's default grid, until periodic
-  (``cfd_dronefly_wingbeat_s`` per wingbeat, ``cfd_dronefly_cycles``, and
+  (``cfd_dronefly_wingbeat_s`` per wingbeat and ``cfd_dronefly_cycles``, no baseline; and
   ``cfd_dronefly_mean_lift`` = −Z̄_A / weight of the last cycle, baseline the quasi-steady
-  value). Long: 100-270 s per wingbeat on the shared 2-core machine, 12 cycles (measured: the
+  value computed in the same process, ratio = CFD / quasi-steady). Long: 100-270 s per
+  wingbeat on the shared 2-core machine, 12 cycles (measured: the
   flow does not become periodic, see docs/cfd-flight.rst).
 
 Small grid of the speed-up rows: thickness 0.3, 25 x 48 nodes, far field 5 chords, Re 50,
@@ -31,6 +33,7 @@ from concurrent.futures import Future, ProcessPoolExecutor
 
 import casadi as ca
 import numpy as np
+from _rows import print_rows, row
 
 import periodic_flight.cfd as cfd
 from periodic_flight.aero import BetaPlanform, QuasiSteady, WingMotion
@@ -100,16 +103,14 @@ def _dronefly_rows() -> list[dict]:
     qs = QuasiSteady().loads_numeric(wing, t, rest).mean(axis=0)
     run = model.section_run(wing, np.zeros((model.samples, 3)))
     return [
-        {"name": "cfd_dronefly_wingbeat_s", "value": wall / res.cycles, "unit": "s",
-         "baseline": None, "ratio": None,
-         "note": f"default grid {run.grid.n_mu + 1}x{run.grid.n_theta}, Re {res.reynolds:.0f}"},
-        {"name": "cfd_dronefly_cycles", "value": res.cycles, "unit": "", "baseline": None,
-         "ratio": None, "note": f"{status}: last cycle-to-cycle change {res.change:.2g} "
-                                "(tolerance 0.5 %)"},
-        {"name": "cfd_dronefly_mean_lift", "value": -res.mean[1] / weight, "unit": "W",
-         "baseline": -qs[1] / weight, "ratio": res.mean[1] / qs[1],
-         "note": "-mean Z_A / weight of the last cycle, body at rest; baseline: "
-                 "QuasiSteady, same kinematics"},
+        row("cfd_dronefly_wingbeat_s", wall / res.cycles, "s",
+            note=f"default grid {run.grid.n_mu + 1}x{run.grid.n_theta}, "
+                 f"Re {res.reynolds:.0f}; no baseline"),
+        row("cfd_dronefly_cycles", res.cycles, "",
+            note=f"{status}: last cycle-to-cycle change {res.change:.2g} (tolerance 0.5 %)"),
+        row("cfd_dronefly_mean_lift", -res.mean[1] / weight, "W", baseline=-qs[1] / weight,
+            note="-mean Z_A / weight of the last cycle, body at rest; baseline: "
+                 "QuasiSteady, same kinematics (ratio = CFD / quasi-steady)"),
     ]
 
 
@@ -124,12 +125,11 @@ def run(*, dronefly: bool = False) -> list[dict]:
         hot, tab_hot = _tabulate(_small_model(tmp), _Serial())
     assert np.array_equal(tab.orbit_loads, tab_hot.orbit_loads)
     rows = [
-        {"name": "cfd_tabulate_parallel_s", "value": parallel, "unit": "s", "baseline": serial,
-         "ratio": serial / parallel,
-         "note": f"7 runs, {workers} worker processes; baseline the same runs serially; "
-                 "ratio = speed-up"},
-        {"name": "cfd_tabulate_cache_hit_s", "value": hot, "unit": "s", "baseline": cold,
-         "ratio": hot / cold, "note": "7 runs read from the cache; baseline: computing them"},
+        row("cfd_tabulate_parallel_s", parallel, "s", baseline=serial,
+            note=f"7 runs, {workers} worker processes; baseline: the same runs serially "
+                 "(ratio = parallel / serial)"),
+        row("cfd_tabulate_cache_hit_s", hot, "s", baseline=cold,
+            note="7 runs read from the cache; baseline: computing them"),
     ]
     if dronefly:
         rows += _dronefly_rows()
@@ -137,8 +137,4 @@ def run(*, dronefly: bool = False) -> list[dict]:
 
 
 if __name__ == "__main__":
-    for row in run(dronefly="--dronefly" in sys.argv):
-        base = math.nan if row["baseline"] is None else row["baseline"]
-        ratio = math.nan if row["ratio"] is None else row["ratio"]
-        print(f"{row['name']:28s} {row['value']:10.4g} {row['unit']:3s} baseline {base:.4g}  "
-              f"ratio {ratio:.3g}  ({row['note']})")
+    print_rows(run(dronefly="--dronefly" in sys.argv))

@@ -3,17 +3,19 @@
 The plant is the LTP model of the quasi-steady hawkmoth hover (``flight.linearize`` of
 ``flight.nearest_hover(model)``): 4 states (u, w, q, θ), A(t) and B(t) CasADi functions
 evaluated along the orbit, period one wingbeat. Measured, each against a baseline in the
-same run:
+same run (rows of ``benchmarks/_rows.py``: ratio = value / baseline, below 1 faster than
+the baseline; issue 13's absolute goals in ``target``):
 
 1. ``periodic_lqr`` with 1 input (dα_d) and with 4 inputs, including its closed-loop
    exponents (target <= 10 s); baseline: one Floquet analysis of the open-loop plant (the
-   least any method evaluating A(t) over a period to 1e-13 costs). The closed-loop exponents
-   (the stable half of the Hamiltonian's) are checked against a Floquet analysis of the
-   closed loop.
+   least any method evaluating A(t) over a period to 1e-13 costs); ratio = LQR / Floquet.
+   The closed-loop exponents (the stable half of the Hamiltonian's) are checked against a
+   Floquet analysis of the closed loop.
 2. K(t) at 1024 points (target <= 0.1 s); baseline: K by re-integrating the Hamiltonian
    system from the nearest shooting node to each time (how it was evaluated before),
-   timed on 8 points and scaled to 1024; the two agree to the dense accuracy.
-3. ``periodic_lqg`` with (q, θ) measured, for scale (no target).
+   timed on 8 points and scaled to 1024; ratio = dense / re-integrated; the two agree to the
+   dense accuracy.
+3. ``periodic_lqg`` with (q, θ) measured, for scale (no baseline, no target).
 
 Wall and CPU (``process_time``) times, and the machine's load (``os.getloadavg``). The trim
 itself (about 100 s on a loaded machine) is not timed.
@@ -25,6 +27,7 @@ import os
 import time
 
 import numpy as np
+from _rows import print_rows, row
 
 import periodic_flight as pf
 
@@ -88,39 +91,38 @@ def run() -> list[dict]:
         t_lqr, c_lqr, res = _timed(lambda: pf.periodic_lqr(sys, np.eye(4), R))  # noqa: B023
         check = pf.floquet(res.closed_loop).exponents
         err = float(np.max(np.abs(np.sort_complex(check) - np.sort_complex(res.exponents))))
-        rows.append(dict(
-            name=f"periodic_lqr hawkmoth hover, {m} input{'s' if m > 1 else ''}",
-            value=t_lqr, unit="s", baseline=t_fl, ratio=t_fl / t_lqr,
-            note=f"CPU {c_lqr:.1f} s (Floquet of the plant {c_fl:.1f} s); closed-loop "
+        rows.append(row(
+            f"periodic_lqr hawkmoth hover, {m} input{'s' if m > 1 else ''}", t_lqr, "s",
+            baseline=t_fl, target=10.0, target_note="issue 13: ≤ 10 s",
+            note="baseline: a Floquet analysis of the open-loop plant; "
+                 f"CPU {c_lqr:.1f} s (Floquet of the plant {c_fl:.1f} s); closed-loop "
                  f"exponents {np.round(res.exponents, 4)} agree with a Floquet analysis of "
                  f"the closed loop to {err:.1e}; dense P, K accuracy {res.dense_error:.1e} "
                  f"on {res.gain.edges.size - 1} pieces; open loop {np.round(fd.exponents, 4)}"
-                 f"; {_load()}; target <= 10 s"))
+                 f"; {_load()}"))
         t = np.linspace(0.0, 1.0, 1024, endpoint=False)
         t_k, c_k, K = _timed(lambda: res.K(t))  # noqa: B023
         sub = t[::128]
         t_re, c_re, K_re = _timed(lambda: _gain_by_reintegration(res, sys, R, sub))  # noqa: B023
         diff = float(np.max(np.abs(K[::128] - K_re)) / np.max(np.abs(K_re)))
-        rows.append(dict(
-            name=f"K(t) at 1024 points, hawkmoth, {m} input{'s' if m > 1 else ''}",
-            value=t_k, unit="s", baseline=t_re * 128, ratio=t_re * 128 / t_k,
+        rows.append(row(
+            f"K(t) at 1024 points, hawkmoth, {m} input{'s' if m > 1 else ''}", t_k, "s",
+            baseline=t_re * 128, target=0.1, target_note="issue 13: ≤ 0.1 s",
             note=f"baseline: re-integration from the nearest node, {t_re:.2f} s for 8 "
                  f"points, scaled; dense vs re-integrated K: {diff:.1e} (relative); "
-                 f"CPU {c_k * 1e3:.1f} ms; {_load()}; target <= 0.1 s"))
+                 f"CPU {c_k * 1e3:.1f} ms; {_load()}"))
     sys = linearize(model, tr, inputs=("alpha_d",))
     meas = pf.ltp(sys.A, sys.B, np.array([[0, 0, 1.0, 0], [0, 0, 0, 1.0]]), period=1.0,
                   states=sys.state_labels, inputs=sys.input_labels,
                   outputs=["q", "theta"], breakpoints=sys.breakpoints)
     t_g, c_g, lqg = _timed(lambda: pf.periodic_lqg(meas, np.eye(4), np.eye(1), np.eye(1),
                                                    1e-4 * np.eye(2)))
-    rows.append(dict(
-        name="periodic_lqg hawkmoth hover, dα_d from (q, θ)", value=t_g, unit="s",
-        baseline=None, ratio=None,
+    rows.append(row(
+        "periodic_lqg hawkmoth hover, dα_d from (q, θ)", t_g, "s",
         note=f"CPU {c_g:.1f} s; closed-loop exponents {np.round(lqg.exponents, 3)}; "
              f"{_load()}"))
     return rows
 
 
 if __name__ == "__main__":
-    for rec in run():
-        print(rec)
+    print_rows(run())

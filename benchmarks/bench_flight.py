@@ -29,6 +29,7 @@ import warnings
 
 import casadi as ca
 import numpy as np
+from _rows import print_rows, row
 from scipy.integrate import solve_ivp
 from scipy.optimize import fsolve
 
@@ -140,33 +141,31 @@ def run(repeat: int = 2) -> list[dict]:
     def steps(a):
         return ", ".join(f"{k} {v:.2f}" for k, v in a["times"].items())
 
-    rows.append(dict(
-        name="scipy fsolve + solve_ivp(LSODA) trim", value=base, unit="s", baseline=base,
-        ratio=1.0, note=(f"‖G‖∞ {base_res:.1e} after {calls} G evaluations (FD Jacobians); "
-                         f"max |Δangle| vs ours {dalpha:.1e} deg")))
-    rows.append(dict(
-        name="analysis cold (model + trim, linearize, floquet, averaged)", value=cold_total,
-        unit="s", baseline=5.0, ratio=5.0 / cold_total,
-        note=f"target ≤ 5 s (ratio = 5 s / ours); model {build_model:.2f} s, "
-             f"{steps(cold)} s; |Δρ| shooting vs LTP Floquet {drho:.1e}"))
-    rows.append(dict(
-        name="analysis warm (same model again)", value=warm_total, unit="s", baseline=1.0,
-        ratio=1.0 / warm_total,
-        note=f"target ≤ 1 s (ratio = 1 s / ours); {steps(best)} s"))
+    rows.append(row(
+        "scipy fsolve + solve_ivp(LSODA) trim", base, "s",
+        note=(f"the baseline of the trim rows below; ‖G‖∞ {base_res:.1e} after {calls} G "
+              f"evaluations (FD Jacobians); max |Δangle| vs ours {dalpha:.1e} deg")))
+    rows.append(row(
+        "analysis cold (model + trim, linearize, floquet, averaged)", cold_total, "s",
+        target=5.0, target_note="issue target: ≤ 5 s cold",
+        note=f"no baseline; model {build_model:.2f} s, {steps(cold)} s; |Δρ| shooting vs "
+             f"LTP Floquet {drho:.1e}"))
+    rows.append(row(
+        "analysis warm (same model again)", warm_total, "s", target=1.0,
+        target_note="issue target: ≤ 1 s warm", note=f"no baseline; {steps(best)} s"))
     for label, t_ours, res in (("trim cold", cold["times"]["trim"], cold["trim"]),
                                ("trim warm", best["times"]["trim"], tr),
                                ("PeriodicOrbitProblem.solve", min(solves), None)):
-        rows.append(dict(
-            name=f"{label} vs scipy baseline", value=t_ours, unit="s", baseline=base,
-            ratio=base / t_ours,
-            note=(f"target ≥ 10x; {res.iterations} Newton iterations, ‖G‖∞ "
-                  f"{res.residual:.1e}" if res is not None else
-                  f"target ≥ 10x; construction {construct:.2f} s, first solve "
-                  f"{solves[0]:.2f} s, {orbit.iterations} Newton iterations, ‖G‖∞ "
-                  f"{orbit.residual:.1e}")))
-    rows.append(dict(
-        name="trim angles (deg)", value=angles["alpha_d"], unit="deg", baseline=None,
-        ratio=None, note=", ".join(f"{k} {v:.8f}" for k, v in angles.items())))
+        rows.append(row(
+            f"{label} vs scipy baseline", t_ours, "s", baseline=base, target=base / 10,
+            target_note="issue target: ≥ 10x faster than the scipy baseline "
+                        "(target = baseline / 10)",
+            note=(f"{res.iterations} Newton iterations, ‖G‖∞ {res.residual:.1e}"
+                  if res is not None else
+                  f"construction {construct:.2f} s, first solve {solves[0]:.2f} s, "
+                  f"{orbit.iterations} Newton iterations, ‖G‖∞ {orbit.residual:.1e}")))
+    rows.append(row("trim angles (deg)", angles["alpha_d"], "deg",
+                    note=", ".join(f"{k} {v:.8f}" for k, v in angles.items())))
     rows += analyze_command()
     return rows
 
@@ -188,10 +187,10 @@ def analyze_command(insects=("dronefly", "hawkmoth")) -> list[dict]:
             an.write(out)
         total = time.perf_counter() - t0
         stages = ", ".join(f"{k} {v:.1f}" for k, v in an.timing_s.items() if k != "total")
-        rows.append(dict(
-            name=f"analyze {name} (everything, figures and files)", value=total, unit="s",
-            baseline=60.0, ratio=60.0 / total,
-            note=f"target ≤ 60 s (ratio = 60 s / ours); {stages} s; {an.hover_note}"))
+        rows.append(row(
+            f"analyze {name} (everything, figures and files)", total, "s", target=60.0,
+            target_note="issue target: ≤ 60 s",
+            note=f"no baseline; {stages} s; {an.hover_note}"))
     return rows
 
 
@@ -216,10 +215,9 @@ def analyze_stages(insect: str = "hawkmoth", points: int = 101) -> list[dict]:
     t0 = time.perf_counter()
     an = analyze(insect)
     total = time.perf_counter() - t0
-    rows = [dict(name=f"{insect}: analyze {k}", value=v, unit="s", baseline=None, ratio=None,
-                 note="") for k, v in an.timing_s.items() if k != "total"]
-    rows.append(dict(name=f"{insect}: analyze (no figures)", value=total, unit="s",
-                     baseline=None, ratio=None, note=an.hover_note))
+    rows = [row(f"{insect}: analyze {k}", v, "s") for k, v in an.timing_s.items()
+            if k != "total"]
+    rows.append(row(f"{insect}: analyze (no figures)", total, "s", note=an.hover_note))
     figure_total = 0.0
     for stem, make in (("orbit", lambda: an.trim.plot().figure),
                        ("stability", lambda: an.stability.plot().figure),
@@ -231,9 +229,8 @@ def analyze_stages(insect: str = "hawkmoth", points: int = 101) -> list[dict]:
         t2 = time.perf_counter()
         plt.close(fig)
         figure_total += t2 - t0
-        rows.append(dict(name=f"{insect}: figure {stem}", value=t2 - t0, unit="s",
-                         baseline=None, ratio=None,
-                         note=f"construction {t1 - t0:.2f} s, savefig {t2 - t1:.2f} s"))
+        rows.append(row(f"{insect}: figure {stem}", t2 - t0, "s",
+                        note=f"construction {t1 - t0:.2f} s, savefig {t2 - t1:.2f} s"))
     for stem, fig in an.figures().items():  # the others (the three above again: cheap now)
         if stem in ("orbit", "stability", "floquet_modes"):
             plt.close(fig)
@@ -242,9 +239,8 @@ def analyze_stages(insect: str = "hawkmoth", points: int = 101) -> list[dict]:
         fig.savefig(io.BytesIO(), format="png", dpi=110)
         figure_total += time.perf_counter() - t0
         plt.close(fig)
-    rows.append(dict(name=f"{insect}: all figures (construction + savefig)", value=figure_total,
-                     unit="s", baseline=3.0, ratio=3.0 / figure_total,
-                     note="target ≤ 3 s (ratio = 3 s / ours)"))
+    rows.append(row(f"{insect}: all figures (construction + savefig)", figure_total, "s",
+                    target=3.0, target_note="issue 14 item 5: ≤ 3 s", note="no baseline"))
     # ---- same-run baseline: the work removed --------------------------------------------
     fd = an.stability.floquet
     t = np.linspace(0.0, fd.period, points)
@@ -264,12 +260,13 @@ def analyze_stages(insect: str = "hawkmoth", points: int = 101) -> list[dict]:
     for j in modes:
         fresh.mode(j, t)
     shared = time.perf_counter() - t0
-    rows.append(dict(name=f"{insect}: Floquet decompositions removed (2 of 3)", value=0.0,
-                     unit="s", baseline=refloquet, ratio=None,
-                     note=f"main computed them again: {refloquet:.2f} s saved"))
-    rows.append(dict(name=f"{insect}: mode shapes on {points} points, all modes", value=shared,
-                     unit="s", baseline=per_mode, ratio=per_mode / shared,
-                     note=f"main (one propagation per mode) {per_mode:.2f} s"))
+    rows.append(row(f"{insect}: Floquet decompositions removed (2 of 3)", 0.0, "s",
+                    baseline=refloquet,
+                    note=f"baseline: main computed them again, {refloquet:.2f} s saved "
+                         "(ratio 0: the work is gone)"))
+    rows.append(row(f"{insect}: mode shapes on {points} points, all modes", shared, "s",
+                    baseline=per_mode,
+                    note=f"baseline: main (one propagation per mode) {per_mode:.2f} s"))
     return rows
 
 
@@ -316,9 +313,9 @@ def nearest_speed(insect: str = "hawkmoth") -> list[dict]:
     first_newton(1)  # builds the functions (not timed)
     old, n_old = cpu(lambda: first_newton(None))
     new, n_new = cpu(lambda: first_newton(QUICK_STALL))
-    rows.append(dict(name=f"{insect}: first Newton solve, stall {QUICK_STALL} vs 6", value=new,
-                     unit="s", baseline=old, ratio=old / new,
-                     note=f"{n_new} vs {n_old} iterations (0: converged)"))
+    rows.append(row(f"{insect}: first Newton solve, stall {QUICK_STALL} vs 6", new, "s",
+                    baseline=old,
+                    note=f"baseline: stall 6; {n_new} vs {n_old} iterations (0: converged)"))
     real = ca.cse
     try:
         ca.cse = lambda e: e
@@ -326,9 +323,8 @@ def nearest_speed(insect: str = "hawkmoth") -> list[dict]:
     finally:
         ca.cse = real
     new, (lam_new, _) = cpu(lambda: max_weight_fraction(fresh_model(insect)))
-    rows.append(dict(name=f"{insect}: max weight fraction, cse vs plain", value=new, unit="s",
-                     baseline=old, ratio=old / new,
-                     note=f"λ* {lam_new:.12f} vs {lam_old:.12f} (rel "
+    rows.append(row(f"{insect}: max weight fraction, cse vs plain", new, "s", baseline=old,
+                    note=f"baseline: without casadi.cse; λ* {lam_new:.12f} vs {lam_old:.12f} (rel "
                           f"{abs(lam_new - lam_old) / lam_old:.1e})"))
     an = analyze("dronefly", disturbances=("a",), bode=False)
     figs = {"orbit": lambda: an.trim.plot().figure,
@@ -341,9 +337,9 @@ def nearest_speed(insect: str = "hawkmoth") -> list[dict]:
             fig = make()
             times[how], _ = cpu(lambda save=save, fig=fig: save(fig))
             plt.close(fig)
-        rows.append(dict(name=f"dronefly: figure {stem}, save_png vs savefig",
-                         value=times["save_png"], unit="s", baseline=times["savefig"],
-                         ratio=times["savefig"] / times["save_png"], note="same pixels"))
+        rows.append(row(f"dronefly: figure {stem}, save_png vs savefig", times["save_png"],
+                        "s", baseline=times["savefig"],
+                        note="baseline: savefig of the same figure; same pixels"))
     return rows
 
 
@@ -355,7 +351,4 @@ if __name__ == "__main__":
         rows = nearest_speed(sys.argv[2] if len(sys.argv) > 2 else "hawkmoth")
     else:
         rows = run()
-    for row in rows:
-        ratio = float("nan") if row["ratio"] is None else row["ratio"]
-        print(f"{row['name']:<62s} {row['value']:9.3f} {row['unit']:<3s} "
-              f"ratio {ratio:7.2f}  {row['note']}")
+    print_rows(rows)

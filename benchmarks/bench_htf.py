@@ -10,7 +10,11 @@ Times are the best of several runs, wall clock (``perf_counter``) and CPU
 script, BLAS is limited to one thread (multithreaded OpenBLAS thrashes on small matrix
 products when the cores are shared), unless OPENBLAS_NUM_THREADS is set.
 
-Run: ``python benchmarks/bench_htf.py``; ``run()`` returns the records.
+Rows (``benchmarks/_rows.py``): the Floquet method's time, baseline the Toeplitz solve's in
+the same process, ratio = Floquet / Toeplitz (below 1: faster), in wall and in CPU time; and
+the agreement of the two methods, no baseline, target issue 3's 1e-9.
+
+Run: ``python benchmarks/bench_htf.py``; ``run()`` returns the rows.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ import time
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # effective only before numpy loads
 
 import numpy as np  # noqa: E402
+from _rows import print_rows, row  # noqa: E402
 
 import periodic_flight as pf  # noqa: E402
 from periodic_flight.ltp import harmonic_transfer  # noqa: E402
@@ -61,7 +66,7 @@ def _best_time(fn, repeat=5):
 
 
 def run() -> list[dict]:
-    """Time both methods; return records (name, value, unit, baseline, ratio, note)."""
+    """Time both methods; return the rows."""
     sys = benchmark_system()
     omega = np.logspace(-2, 2, NFREQ)
     # a fresh system each time: the Floquet decomposition (cached on a system) is timed too
@@ -85,25 +90,21 @@ def run() -> list[dict]:
     t_toep = t_sub * NFREQ / TOEPLITZ_SUBSET
     c_toep = c_sub * NFREQ / TOEPLITZ_SUBSET
     return [
-        dict(name="htf_floquet_4x2x4_N10_1000freq", value=t_floq, unit="s", baseline=t_toep,
-             ratio=t_toep / t_floq,
-             note=f"baseline: dense Toeplitz solve, padding {padding} (state harmonics "
-                  f"±{HARMONICS + padding}), timed on {TOEPLITZ_SUBSET} frequencies and scaled; "
-                  f"relative errors vs padding-40 Toeplitz: floquet {err_floq:.1e}, toeplitz "
-                  f"{err_toep:.1e}; floquet includes the Floquet decomposition and its "
-                  f"truncation estimate; load {os.getloadavg()[0]:.1f}"),
-        dict(name="htf_floquet_4x2x4_N10_1000freq_cpu", value=c_floq, unit="s CPU",
-             baseline=c_toep, ratio=c_toep / c_floq,
-             note="the same comparison in CPU time (process_time), steadier on a shared "
-                  "machine"),
-        dict(name="htf_methods_agreement", value=float(err_floq), unit="relative",
-             baseline=1e-9, ratio=1e-9 / float(err_floq),
-             note="max |G_floquet - G_toeplitz(padding 40)| / max |G| over all blocks, "
-                  "against the required 1e-9"),
+        row("htf_floquet_4x2x4_N10_1000freq", t_floq, "s", baseline=t_toep,
+            note=f"baseline: dense Toeplitz solve, padding {padding} (state harmonics "
+                 f"±{HARMONICS + padding}), timed on {TOEPLITZ_SUBSET} frequencies and scaled; "
+                 f"relative errors vs padding-40 Toeplitz: floquet {err_floq:.1e}, toeplitz "
+                 f"{err_toep:.1e}; floquet includes the Floquet decomposition and its "
+                 f"truncation estimate; load {os.getloadavg()[0]:.1f}"),
+        row("htf_floquet_4x2x4_N10_1000freq_cpu", c_floq, "s CPU", baseline=c_toep,
+            note="the same comparison in CPU time (process_time), steadier on a shared "
+                 "machine"),
+        row("htf_methods_agreement", float(err_floq), "relative", target=1e-9,
+            target_note="issue 3: the two methods agree to ≤ 1e-9",
+            note="max |G_floquet - G_toeplitz(padding 40)| / max |G| over all blocks; "
+                 "no baseline"),
     ]
 
 
 if __name__ == "__main__":
-    for rec in run():
-        print(f"{rec['name']}: {rec['value']:.4g} {rec['unit']} (baseline {rec['baseline']:.4g}, "
-              f"ratio {rec['ratio']:.3g}) -- {rec['note']}")
+    print_rows(run())

@@ -9,7 +9,10 @@
    rtol 1e-8, both compared with a tight reference (DOP853, rtol 1e-12).
 
 Times are the best of several runs, wall clock and CPU (``process_time``); the machine's load
-(``os.getloadavg``) is reported beside them. Targets: >= 10x and >= 50x.
+(``os.getloadavg``) is reported beside them. Rows (``benchmarks/_rows.py``): ratio = ours /
+baseline (below 1: faster; the CPU-time ratio, the same way round, is in the note); the
+targets ≥ 10x and ≥ 50x faster than the baseline are given in the row's unit, as
+baseline / 10 and baseline / 50. ``run(repeat=1)`` is a quick structure check.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import warnings
 
 import control as ct
 import numpy as np
+from _rows import print_rows, row
 from scipy.integrate import solve_ivp
 
 import periodic_flight as pf
@@ -79,14 +83,14 @@ def bench_monodromy(repeat=7):
             best = min(best, time.perf_counter() - t0)
             cpu = min(cpu, time.process_time() - c0)
             calls = CALLS[0]
-        rows.append({
-            "name": f"monodromy, 4 states, Python callable (3 harmonics), {label}",
-            "value": best * 1e3, "unit": "ms", "baseline": t_base * 1e3,
-            "ratio": t_base / best,
-            "note": f"CPU ratio {c_base / cpu:.1f}x; rel. error ours {err(M_ours):.1e}, "
-                    f"DOP853 {err(M_base):.1e}; callable calls ours {calls}, DOP853 "
-                    f"{calls_base}; {_load()}; target >= 10x",
-        })
+        rows.append(row(
+            f"monodromy, 4 states, Python callable (3 harmonics), {label}", best * 1e3, "ms",
+            baseline=t_base * 1e3, target=t_base * 1e3 / 10,
+            target_note="issue target: ≥ 10x faster than the baseline (target = baseline / 10)",
+            note=f"baseline: scipy DOP853 on the variational equation; CPU ratio "
+                 f"{cpu / c_base:.3g}; rel. error ours {err(M_ours):.1e}, "
+                 f"DOP853 {err(M_base):.1e}; callable calls ours {calls}, DOP853 "
+                 f"{calls_base}; {_load()}"))
     return rows
 
 
@@ -115,21 +119,22 @@ def bench_forced_response(repeat=3):
                                       repeat)
     scale = np.max(np.abs(reference))
     err = lambda y: np.max(np.abs(y - reference)) / scale  # noqa: E731
-    return {
-        "name": "forced response, 4 states, 20 periods x 2001 points",
-        "value": t_ours * 1e3, "unit": "ms", "baseline": t_base * 1e3,
-        "ratio": t_base / t_ours,
-        "note": f"CPU ratio {c_base / c_ours:.1f}x; max rel. error ours {err(y_ours):.1e}, "
-                f"input_output_response {err(y_base):.1e}; callable calls ours {calls}; "
-                f"{_load()}; target >= 50x",
-    }
+    return row(
+        "forced response, 4 states, 20 periods x 2001 points", t_ours * 1e3, "ms",
+        baseline=t_base * 1e3, target=t_base * 1e3 / 50,
+        target_note="issue target: ≥ 50x faster than the baseline (target = baseline / 50)",
+        note=f"baseline: control.input_output_response (RK45, rtol 1e-8); CPU ratio "
+             f"{c_ours / c_base:.3g}; max rel. error ours {err(y_ours):.1e}, "
+             f"input_output_response {err(y_base):.1e}; callable calls ours {calls}; "
+             f"{_load()}")
 
 
-def run():
-    """Run the LTP benchmarks; return one dict per measurement."""
-    return [*bench_monodromy(), bench_forced_response()]
+def run(repeat: int | None = None):
+    """Run the LTP benchmarks; return one row per measurement (``repeat``: best of how many)."""
+    if repeat is None:
+        return [*bench_monodromy(), bench_forced_response()]
+    return [*bench_monodromy(repeat), bench_forced_response(repeat)]
 
 
 if __name__ == "__main__":
-    for row in run():
-        print(row)
+    print_rows(run())

@@ -5,8 +5,13 @@ Forced Duffing oscillator x'' + 0.2x' + x + x³ = 0.3 cos 1.2t, T = 2π/1.2, fro
 rtol=atol=1e-12)`` with the variational equations (Ψ from the same integration), to
 ‖x(T) − x(0)‖∞ ≤ 1e-10, multipliers from eig(Ψ). Ours: :class:`PeriodicOrbitProblem` built
 once (construction reported separately), then timed solves (orbit, segment factors, periodic
-Schur multipliers, samples and dense output), both integrators. Run with
-``python benchmarks/bench_shooting.py``; :func:`run` returns the rows.
+Schur multipliers, samples and dense output), both integrators.
+
+Rows (``benchmarks/_rows.py``): the solves' baseline is the scipy time of this run, ratio =
+ours / scipy (below 1: faster); the scipy row and the construction rows have no baseline; no
+row has a target. Run with
+``python benchmarks/bench_shooting.py``; :func:`run` returns the rows (``run(repeat=1)``: a
+quick structure check).
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ import time
 
 import casadi as ca
 import numpy as np
+from _rows import print_rows, row
 from scipy.integrate import solve_ivp
 
 from periodic_flight.shooting import PeriodicOrbitProblem
@@ -65,7 +71,7 @@ def run(repeat: int = 7) -> list[dict]:
     """Best-of-``repeat`` times (a shared machine is noisy); the baseline runs first and last."""
     base_time, (x_ref, nu_ref, _) = _best(scipy_shooting, repeat)
     nu_ref = nu_ref[np.argsort(-nu_ref.imag)]
-    rows = []
+    results = []
     for integrator, method in (("rk", "single"), ("rk", "multiple"), ("cvodes", "single"),
                                ("cvodes", "multiple")):
         t0 = time.perf_counter()
@@ -76,31 +82,26 @@ def run(repeat: int = 7) -> list[dict]:
         problem.solve()  # the first solve also builds the post-processing functions
         first = time.perf_counter() - t0
         solve_time, orbit = _best(lambda p=problem: p.solve(), repeat)
+        results.append((integrator, method, build, first, solve_time, orbit))
+    again, _ = _best(scipy_shooting, repeat)
+    base_time = min(base_time, again)  # ratios against the best baseline time of the run
+    rows = [row("scipy DOP853 single-shooting Newton (orbit + multipliers)", base_time * 1e3,
+                "ms", note="the baseline of the solve rows; solve_ivp(DOP853, "
+                           "rtol=atol=1e-12) with variational equations")]
+    for integrator, method, build, first, solve_time, orbit in results:
         nu = orbit.multipliers[np.argsort(-orbit.multipliers.imag)]
         dx = np.max(np.abs(orbit.x0 - x_ref))
         dnu = np.max(np.abs(nu - nu_ref))
-        rows.append(dict(
-            name=f"CasADi {integrator}/{method} solve (orbit + multipliers)",
-            value=solve_time * 1e3, unit="ms", baseline=None, ratio=solve_time,
-            note=(f"|Δx0| = {dx:.1e}, |Δν| = {dnu:.1e} vs scipy; construction "
-                  f"{build * 1e3:.0f} ms, first solve {first * 1e3:.0f} ms; "
+        rows.append(row(
+            f"CasADi {integrator}/{method} solve (orbit + multipliers)", solve_time * 1e3,
+            "ms", baseline=base_time * 1e3,
+            note=(f"baseline: scipy; |Δx0| = {dx:.1e}, |Δν| = {dnu:.1e} vs scipy; "
+                  f"construction {build * 1e3:.0f} ms, first solve {first * 1e3:.0f} ms; "
                   f"{orbit.iterations} Newton iterations")))
-        rows.append(dict(name=f"CasADi {integrator}/{method} construction", value=build * 1e3,
-                         unit="ms", baseline=float("nan"), ratio=float("nan"),
-                         note="PeriodicOrbitProblem(...): CasADi functions built once"))
-    again, _ = _best(scipy_shooting, repeat)
-    base_time = min(base_time, again)
-    for row in rows:  # ratios against the best baseline time of the whole run
-        if row["baseline"] is None:
-            row["baseline"] = base_time * 1e3
-            row["ratio"] = base_time / row["ratio"]
-    rows.insert(0, dict(name="scipy DOP853 single-shooting Newton (orbit + multipliers)",
-                        value=base_time * 1e3, unit="ms", baseline=base_time * 1e3, ratio=1.0,
-                        note="solve_ivp(DOP853, rtol=atol=1e-12) with variational equations"))
+        rows.append(row(f"CasADi {integrator}/{method} construction", build * 1e3, "ms",
+                        note="PeriodicOrbitProblem(...): CasADi functions built once"))
     return rows
 
 
 if __name__ == "__main__":
-    for row in run():
-        print(f"{row['name']:<62s} {row['value']:9.3f} {row['unit']:<3s} "
-              f"ratio {row['ratio']:7.2f}  {row['note']}")
+    print_rows(run())

@@ -8,6 +8,11 @@ neighbour), targets 5 s and 2 s; an N × N dronefly sweep (wing mass 1-5 ×, fre
 constant weight* 0.5-1 ×, both geometric, no nearest hover) on ``--workers`` processes, target
 10 min for 12 × 12 on 2 cores, and the same grid's first two rows on 1 and on 2 workers in this
 process (the speed-up). Report the machine's load (``uptime``) beside the numbers.
+
+Rows (``benchmarks/_rows.py``): the points and the N × N grid have no same-process baseline
+(``baseline`` None) and issue 14's goals as ``target`` (the grid's only for 12 × 12 on 2
+workers); the 2-row sweep on 2 workers has the 1-worker run as its baseline, ratio = 2 workers
+/ 1 worker (below 1: faster).
 """
 
 from __future__ import annotations
@@ -16,6 +21,8 @@ import argparse
 import os
 import tempfile
 import time
+
+from _rows import print_rows, row
 
 from periodic_flight.aero import QuasiSteady
 from periodic_flight.flight import load_insect, sweep
@@ -36,10 +43,10 @@ def point_rows() -> list[dict]:
     analyse_point(point_insect(ins, [ax], [ax.values[1]]), QuasiSteady(),
                   (first["x0"], first["params"]))
     t2 = time.perf_counter()
-    return [dict(name="sweep point, dronefly, cold", value=t1 - t0, unit="s", baseline=5.0,
-                 ratio=5.0 / (t1 - t0), note="target ≤ 5 s (ratio = 5 s / ours)"),
-            dict(name="sweep point, dronefly, warm (continued)", value=t2 - t1, unit="s",
-                 baseline=2.0, ratio=2.0 / (t2 - t1), note="target ≤ 2 s")]
+    return [row("sweep point, dronefly, cold", t1 - t0, "s", target=5.0,
+                target_note="issue 14: ≤ 5 s", note="no baseline"),
+            row("sweep point, dronefly, warm (continued)", t2 - t1, "s", target=2.0,
+                target_note="issue 14: ≤ 2 s", note="no baseline")]
 
 
 def grid_rows(size: int, workers: int) -> list[dict]:
@@ -53,17 +60,19 @@ def grid_rows(size: int, workers: int) -> list[dict]:
             sweep("dronefly", [VARY[0].format(n=2), VARY[1].format(n=size)], log=LOG,
                   nearest=False, workers=w, cache=cache, progress=False)
             times[w] = time.perf_counter() - t0
-    rows.append(dict(name=f"sweep 2 × {size} dronefly, 2 workers vs 1", value=times[2],
-                     unit="s", baseline=times[1], ratio=times[1] / times[2],
-                     note=f"speed-up over 1 worker ({times[1]:.0f} s)"))
+    rows.append(row(f"sweep 2 × {size} dronefly, 2 workers vs 1", times[2], "s",
+                    baseline=times[1],
+                    note=f"baseline: the same sweep on 1 worker ({times[1]:.0f} s)"))
     with tempfile.TemporaryDirectory() as cache:
         t0 = time.perf_counter()
         res = sweep("dronefly", vary, log=LOG, nearest=False, workers=workers, cache=cache,
                     progress=False)
         total = time.perf_counter() - t0
-    rows.append(dict(name=f"sweep {size} × {size} dronefly, {workers} workers", value=total,
-                     unit="s", baseline=600.0, ratio=600.0 / total,
-                     note=f"target ≤ 600 s for 12 × 12 on 2 cores; {res!r}"))
+    issue = (size, workers) == (12, 2)
+    rows.append(row(f"sweep {size} × {size} dronefly, {workers} workers", total, "s",
+                    target=600.0 if issue else None,
+                    target_note="issue 14: ≤ 10 min for 12 × 12 on 2 cores" if issue else None,
+                    note=f"no baseline; {res!r}"))
     return rows
 
 
@@ -80,7 +89,5 @@ if __name__ == "__main__":
     args = p.parse_args()
     print("load:", os.getloadavg())
     rows = point_rows() if args.points_only else run(args.size, args.workers)
-    for row in rows:
-        print(f"{row['name']:<48s} {row['value']:9.2f} {row['unit']:<2s} "
-              f"ratio {row['ratio']:6.2f}  {row['note']}")
+    print_rows(rows)
     print("load:", os.getloadavg())

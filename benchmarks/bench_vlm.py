@@ -1,16 +1,20 @@
 """Benchmarks of the vortex-lattice solver (``python benchmarks/run.py vlm``).
 
+Rows of ``benchmarks/_rows.py`` (ratio = value / baseline, baselines measured in the same
+process; absolute goals in ``target``):
+
 * ``vlm_kernel_ns_per_pair``: the numba Biot–Savart kernel per target-segment pair on a
   dronefly-sized wake (3000 targets x 6000 segments), serial; baseline: the vectorised numpy
-  kernel on the same arrays in the same process; ratio = numpy / numba;
-* ``vlm_kernel_parallel_ratio``: the same kernel with numba's threads (``parallel=True``) over
-  the serial one (below 1: the threads pay; the machine's two cores are shared);
+  kernel on the same arrays in the same process; ratio = numba / numpy;
+* ``vlm_kernel_parallel_ns_per_pair``: the same kernel with numba's threads
+  (``parallel=True``); baseline: the serial numba kernel; ratio = threads / serial (below 1:
+  the threads pay; the machine's two cores are shared);
 * ``vlm_dronefly_wingbeat_1_s``, ``..._4_s``: one wingbeat of the dronefly's held-body hover
   (α_d = 20°, α_u = 21°, φ̄ = 3°) at ``VortexLattice()``'s default resolution, the first from
-  rest and the fourth (the wake at its full length); baseline: issue #12's target, 3 s;
+  rest and the fourth (the wake at its full length); no baseline; target: issue #12's 3 s;
 * ``vlm_periodicity_dronefly``, ``..._hawkmoth``: the cycle-to-cycle change of the loads at
-  the sixth wingbeat from rest (``benchmarks/vlm_periodicity.py``); baseline: the criterion
-  0.1 %.
+  the sixth wingbeat from rest (``benchmarks/vlm_periodicity.py``); no baseline; target:
+  issue #12's criterion, a change below 0.1 %.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ import pathlib
 import time
 
 import numpy as np
+from _rows import print_rows, row
 
 
 def _load():
@@ -53,12 +58,12 @@ def _kernel_rows():
     t0 = time.perf_counter()
     bs.induced_velocity_numpy(t, a, b, g, 0.01)
     ref = time.perf_counter() - t0
-    return [{"name": "vlm_kernel_ns_per_pair", "value": serial / (p * s) * 1e9, "unit": "ns",
-             "baseline": ref / (p * s) * 1e9, "ratio": ref / serial,
-             "note": f"numpy / numba (serial), {_load()}"},
-            {"name": "vlm_kernel_parallel_ratio", "value": parallel / serial, "unit": "x",
-             "baseline": 1.0, "ratio": parallel / serial,
-             "note": f"numba threads / serial, {_load()}"}]
+    return [row("vlm_kernel_ns_per_pair", serial / (p * s) * 1e9, "ns",
+                baseline=ref / (p * s) * 1e9,
+                note=f"numba (serial); baseline: numpy on the same arrays; {_load()}"),
+            row("vlm_kernel_parallel_ns_per_pair", parallel / (p * s) * 1e9, "ns",
+                baseline=serial / (p * s) * 1e9,
+                note=f"numba threads; baseline: numba serial; {_load()}")]
 
 
 def _wingbeat_rows():
@@ -81,8 +86,8 @@ def _wingbeat_rows():
         state = simulate(problem, _slice(hist, k * n, (k + 1) * n + 1), initial=state).final
         times.append(time.perf_counter() - t0)
     note = f"{model!r}; {_load()}"
-    return [{"name": f"vlm_dronefly_wingbeat_{k + 1}_s", "value": times[k], "unit": "s",
-             "baseline": 3.0, "ratio": times[k] / 3.0, "note": note} for k in (0, 3)]
+    return [row(f"vlm_dronefly_wingbeat_{k + 1}_s", times[k], "s", target=3.0,
+                target_note="issue #12: ≤ 3 s a wingbeat", note=note) for k in (0, 3)]
 
 
 def _periodicity_rows():
@@ -94,10 +99,10 @@ def _periodicity_rows():
     for name in ("dronefly", "hawkmoth"):
         res = mod.periodicity(name)
         change = res["changes"][-1] if "changes" in res else math.inf
-        rows.append({"name": f"vlm_periodicity_{name}", "value": change, "unit": "",
-                     "baseline": 1e-3, "ratio": change / 1e-3,
-                     "note": f"change at wingbeat 6, {res.get('seconds_per_wingbeat', 0):.2f} "
-                             f"s/wingbeat, {_load()}"})
+        rows.append(row(f"vlm_periodicity_{name}", change, "", target=1e-3,
+                        target_note="issue #12: change < 0.1 % within 6 wingbeats",
+                        note=f"change at wingbeat 6, "
+                             f"{res.get('seconds_per_wingbeat', 0):.2f} s/wingbeat, {_load()}"))
     return rows
 
 
@@ -106,5 +111,4 @@ def run():
 
 
 if __name__ == "__main__":
-    for row in run():
-        print(row)
+    print_rows(run())

@@ -4,12 +4,17 @@
 figures included), on an empty run cache and again from that cache, and the quasi-steady
 ``analyze dronefly`` in the same minutes as the baseline of the machine's state:
 
-* ``vlm_analyze_dronefly_cold_s``: wall time on an empty cache; baseline issue #12's 600 s;
-* ``vlm_analyze_dronefly_cached_s``: wall time from the cache; baseline 30 s;
+* ``vlm_analyze_dronefly_cold_s``: wall time on an empty cache; no baseline; target issue
+  #12's 10 min (600 s);
+* ``vlm_analyze_dronefly_cached_s``: wall time from the cache; no baseline; target issue #12's
+  30 s;
 * ``vlm_analyze_dronefly_peak_rss_gb``: the largest resident memory of the process tree (the
-  command and its worker processes together, sampled every 0.2 s); baseline 2 GB;
-* ``vlm_analyze_dronefly_cached_over_quasi_steady``: cached wall time over the quasi-steady
-  run's (ratio, the load-independent figure).
+  command and its worker processes together, sampled every 0.2 s); no baseline; target 2 GB;
+* ``vlm_analyze_dronefly_cached_over_quasi_steady``: cached wall time; baseline the
+  quasi-steady run's in the same process; ratio = cached lattice / quasi-steady (the
+  load-independent figure).
+
+Rows of ``benchmarks/_rows.py``: ratio = value / baseline, absolute goals in ``target``.
 
 Each note gives the CPU time (user + system, all processes) and the load from ``uptime``.
 """
@@ -23,6 +28,8 @@ import subprocess
 import sys
 import tempfile
 import time
+
+from _rows import print_rows, row
 
 
 def _tree_rss(pid: int) -> int:
@@ -78,21 +85,23 @@ def run():
         cold = _analyze(["dronefly", "--aero", "vortex-lattice"], tmp / "cache", tmp / "cold")
         warm = _analyze(["dronefly", "--aero", "vortex-lattice"], tmp / "cache", tmp / "warm")
     note = "CPU {cpu:.0f} s, {load}"
+    peak = max(cold["peak"], warm["peak"]) / 1e9
     return [
-        {"name": "vlm_analyze_dronefly_cold_s", "value": cold["wall"], "unit": "s",
-         "baseline": 600.0, "ratio": cold["wall"] / 600.0, "note": note.format(**cold)},
-        {"name": "vlm_analyze_dronefly_cached_s", "value": warm["wall"], "unit": "s",
-         "baseline": 30.0, "ratio": warm["wall"] / 30.0, "note": note.format(**warm)},
-        {"name": "vlm_analyze_dronefly_peak_rss_gb", "value": max(cold["peak"], warm["peak"])
-         / 1e9, "unit": "GB", "baseline": 2.0,
-         "ratio": max(cold["peak"], warm["peak"]) / 2e9,
-         "note": "process tree, cold and cached runs"},
-        {"name": "vlm_analyze_dronefly_cached_over_quasi_steady", "value": warm["wall"],
-         "unit": "s", "baseline": qs["wall"], "ratio": warm["wall"] / qs["wall"],
-         "note": f"quasi-steady analyze: {qs['wall']:.0f} s wall, " + note.format(**qs)},
+        row("vlm_analyze_dronefly_cold_s", cold["wall"], "s", target=600.0,
+            target_note="issue #12: ≤ 10 min on an empty cache",
+            note="no baseline; " + note.format(**cold)),
+        row("vlm_analyze_dronefly_cached_s", warm["wall"], "s", target=30.0,
+            target_note="issue #12: ≤ 30 s from the cache",
+            note="no baseline; " + note.format(**warm)),
+        row("vlm_analyze_dronefly_peak_rss_gb", peak, "GB", target=2.0,
+            target_note="memory target: ≤ 2 GB",
+            note="process tree, cold and cached runs; no baseline"),
+        row("vlm_analyze_dronefly_cached_over_quasi_steady", warm["wall"], "s",
+            baseline=qs["wall"],
+            note=f"baseline: quasi-steady analyze, {qs['wall']:.0f} s wall, "
+                 + note.format(**qs)),
     ]
 
 
 if __name__ == "__main__":
-    for row in run():
-        print(row)
+    print_rows(run())

@@ -1,8 +1,11 @@
 """Run every benchmark module (``bench_*.py`` beside this file) and print one table.
 
-Each module defines ``run() -> list[dict]`` with keys name, value, unit, baseline, ratio,
-note; baselines are measured in the same process, so ratios compare like with like.
-Usage: ``python benchmarks/run.py [NAME ...]`` (e.g. ``ltp``), ``--json FILE`` to save.
+Each module defines ``run() -> list[dict]``, rows built by ``_rows.row`` (fields name, value,
+unit, baseline, ratio, target, target_op, target_note, met, note; see ``benchmarks/_rows.py``):
+baselines are measured in the same process and ``ratio = value / baseline``; absolute goals
+(an issue's "≤ 3 s") are in ``target``, with ``met``. Every row is checked as it comes in.
+Usage: ``python benchmarks/run.py [NAME ...]`` (e.g. ``ltp``), ``--json FILE`` to save the
+rows (each with its ``module``) as a JSON list.
 """
 
 from __future__ import annotations
@@ -13,6 +16,8 @@ import json
 import pathlib
 import sys
 import time
+
+from _rows import check_row, format_row
 
 
 def main(argv=None):
@@ -31,18 +36,15 @@ def main(argv=None):
         spec.loader.exec_module(mod)
         t0 = time.perf_counter()
         for row in mod.run():
+            check_row(row)
             row.setdefault("module", f.stem)
             rows.append(row)
-            base = row.get("baseline")
-            ratio = row.get("ratio")
-            base = float("nan") if base is None else base
-            ratio = float("nan") if ratio is None else ratio
-            print(f"{row['name']:<55} {row['value']:>10.3g} {row['unit']:<4} "
-                  f"baseline {base:>10.3g} ratio {ratio:>7.1f}x  {row.get('note', '')}",
-                  flush=True)
+            print(format_row(row), flush=True)
         print(f"  [{f.stem}: {time.perf_counter() - t0:.1f} s]", flush=True)
     if args.json:
-        pathlib.Path(args.json).write_text(json.dumps(rows, indent=2))
+        path = pathlib.Path(args.json)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(rows, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
     return 0
 
 

@@ -23,7 +23,7 @@ test: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 MPLBACKEND=Agg $(PY) -m pytest -q
 
 bench: $(STAMP)
-	OPENBLAS_NUM_THREADS=1 MPLBACKEND=Agg $(PY) benchmarks/run.py
+	OPENBLAS_NUM_THREADS=1 MPLBACKEND=Agg $(PY) benchmarks/run.py --json out/bench/rows.json
 
 # the CFD validation cases (about 20 minutes on 2 cores); the same cases as `pytest -m slow`
 validate: $(STAMP)

@@ -10,6 +10,7 @@ import pytest
 from periodic_flight.shooting import (
     PeriodicOrbitProblem,
     ShootingError,
+    continue_periodic_orbit,
     find_periodic_orbit,
 )
 
@@ -294,3 +295,105 @@ def test_max_eval_time_error_names_its_own_limit():
         problem.solve(max_eval_time=1e-6, fallback=False)
     assert "max_eval_time" in info.value.hint and "raise max_time" not in info.value.hint
     assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
+# ---- ShootingError.reason: how the solve failed, machine-readable ---------------------------
+def _mean_never_zero(**kwargs):
+    # x' = -x + c + cos t with the condition mean(x² + 1) = 0, which no c satisfies
+    return PeriodicOrbitProblem(lambda t, x, p: [-x[0] + p["c"] + ca.cos(t)], [0.0], 2 * np.pi,
+                                params={"c": 0.0},
+                                mean_conditions=[lambda t, x, p: x[0] ** 2 + 1], **kwargs)
+
+
+def _jump_at_half():
+    # mean condition c - 1 for c ≤ 1/2 but c + 10 above: from c = 1/2 every step along the
+    # Newton direction lands on the upper piece and raises the residual
+    return PeriodicOrbitProblem(
+        lambda t, x, p: [-x[0] + ca.cos(t)], [0.0], 2 * np.pi, params={"c": 0.0},
+        mean_conditions=[lambda t, x, p: ca.if_else(p["c"] > 0.5, p["c"] + 10, p["c"] - 1)])
+
+
+FAILING_SOLVES = {
+    ShootingError.MAX_ITER: lambda: PeriodicOrbitProblem(
+        duffing, [1.5, 0.0], DUFFING_T, max_iter=1).solve(fallback=False),
+    ShootingError.STALLED: lambda: _mean_never_zero().solve(fallback=False),
+    ShootingError.LINE_SEARCH: lambda: _jump_at_half().solve(fallback=False),
+    # undamped x'' + x = cos 2t: a family of 2π-periodic orbits, none isolated
+    ShootingError.SINGULAR: lambda: find_periodic_orbit(
+        lambda t, x, p: [x[1], -x[0] + ca.cos(2 * t)], [0.3, 0.0], 2 * np.pi),
+    # x' = x² blows up at t = 1/2 from x = 2
+    ShootingError.INTEGRATION_FAILED: lambda: find_periodic_orbit(
+        lambda t, x, p: [x[0] ** 2], [2.0], 1.0),
+    ShootingError.STEP_ERROR: lambda: find_periodic_orbit(
+        lambda t, x, p: [-x[0] + ca.fabs(ca.sin(3 * t))], [0.0], 2 * np.pi, integrator="rk",
+        integrator_options={"steps": 2}),
+    ShootingError.IPOPT: lambda: _mean_never_zero(bounds={"c": (-1.0, 1.0)}).solve(),
+    ShootingError.TIME_LIMIT: lambda: PeriodicOrbitProblem(
+        duffing, [1.5, 0.0], DUFFING_T, max_time=1e-6).solve(),
+    ShootingError.EVAL_TIME_LIMIT: lambda: PeriodicOrbitProblem(
+        duffing, [1.5, 0.0], DUFFING_T).solve(max_eval_time=1e-6, fallback=False),
+}
+
+
+@pytest.mark.parametrize("reason", list(FAILING_SOLVES))
+def test_each_failure_mode_has_its_reason(reason):
+    with pytest.raises(ShootingError) as info:
+        FAILING_SOLVES[reason]()
+    err = info.value
+    assert err.reason == reason
+    assert err.timed_out == (reason in ("time_limit", "eval_time_limit"))
+    assert err.hint  # every solver failure says what to change
+
+
+def test_newton_then_ipopt_failure_reports_ipopt_unless_singular():
+    # x'' + x = cos t, forced at resonance: no periodic orbit at all. Newton's line search
+    # fails, the ipopt fallback finds the problem infeasible
+    with pytest.raises(ShootingError, match="Newton: .*; ipopt: ") as info:
+        find_periodic_orbit(lambda t, x, p: [x[1], -x[0] + ca.cos(t)], [0.0, 0.0], 2 * np.pi)
+    assert info.value.reason == ShootingError.IPOPT
+
+
+def test_continuation_reasons_fold_and_corrector_failed():
+    problem = PeriodicOrbitProblem(duffing_in_F, [0.05, 0.0], DUFFING_T, fixed={"F": 0.05},
+                                   integrator="rk")
+    with pytest.raises(ShootingError, match="fold") as info:
+        continue_periodic_orbit(problem, "F", np.linspace(0.05, 0.3, 26))
+    assert info.value.reason == ShootingError.FOLD
+    assert info.value.branch.reason == ShootingError.FOLD
+    # x' = -x + F cos t, shifted by 5 once F > 1: every corrector step past F = 1 jumps, the
+    # only multiplier e^{-2π} is far from +1 (no fold)
+    jump = PeriodicOrbitProblem(
+        lambda t, x, p: [-x[0] + p["F"] * ca.cos(t) + ca.if_else(p["F"] > 1, 5, 0)], [0.0],
+        2 * np.pi, fixed={"F": 0.0})
+    branch = continue_periodic_orbit(jump, "F", [0.0, 0.5, 1.0, 1.5], throw=False)
+    assert not branch.complete and branch.reason == ShootingError.CORRECTOR_FAILED
+    assert branch.reached[-1] == 1.0
+    # a failure at the first value keeps that solve's reason
+    blow = PeriodicOrbitProblem(lambda t, x, p: [p["a"] * x[0] ** 2], [2.0], 1.0,
+                                fixed={"a": 1.0})
+    with pytest.raises(ShootingError, match="no orbit at the first value") as info:
+        continue_periodic_orbit(blow, "a", [1.0, 1.1])
+    assert info.value.reason == ShootingError.INTEGRATION_FAILED
+
+
+def duffing_in_F(t, x, p):
+    return [x[1], -0.2 * x[1] - x[0] - x[0] ** 3 + p["F"] * ca.cos(1.2 * t)]
+
+
+def test_reason_default_validation_pickle_and_copy():
+    import copy
+    import pickle
+
+    plain = ShootingError("plain")
+    assert plain.reason == ShootingError.FAILED == "failed" and not plain.timed_out
+    assert set(ShootingError.REASONS) >= set(FAILING_SOLVES) | {"fold", "corrector_failed"}
+    with pytest.raises(ValueError, match="reason: expected one of"):
+        ShootingError("x", reason="no_such_reason")
+    with pytest.raises(ShootingError) as info:
+        FAILING_SOLVES[ShootingError.STALLED]()
+    err = info.value
+    for back in (pickle.loads(pickle.dumps(err)), copy.copy(err), copy.deepcopy(err)):
+        assert type(back) is ShootingError and back.reason == ShootingError.STALLED
+        assert back.message == err.message and str(back) == str(err)
+        np.testing.assert_array_equal(back.residuals, err.residuals)
+        assert back.hint == err.hint

@@ -32,7 +32,7 @@ from ._hover import (
     orbit_problem,
     rhs_by_name,
 )
-from ._shooting_trim import shooting_trim, timed_out
+from ._shooting_trim import shooting_trim
 from ._trim_result import NearestChange, TrimError, TrimResult, trim_result
 
 __all__ = ["nearest_hover"]
@@ -104,7 +104,7 @@ def nearest_hover(model: FlightModel, *, vary: str = "stroke_amplitude", free=ST
                              max_integration_time=max_integration_time,
                              progress=progress)
     except TrimError as exc:
-        if timed_out(exc):
+        if exc.timed_out:
             raise
         return _nearest_after(model, exc, vary=vary, free=free, fixed=fixed, x0=x0,
                               params=params, integrator=integrator, tol=tol, margin=margin,
@@ -140,7 +140,8 @@ def _nearest_after(model, exc, *, vary, free, fixed, x0, params, integrator, tol
         raise TrimError(f"nearest hover of {model.insect.name}: no change of {vary} within "
                         f"{default_bounds([vary])[vary]} rad found to give a hover ({err})", (),
                         "free other parameters, vary another datum, or give x0/params",
-                        max_weight_fraction=lam) from err
+                        max_weight_fraction=lam,
+                        reason=ShootingError.FAILED) from err
     fold = value_opt / v0 - 1.0
     change = fold * (1.0 + margin) if fold != 0 else 0.0
     if abs(change) < margin * 1e-3:
@@ -185,4 +186,5 @@ def _trim_past_fold(model, free, vary, value, value_fold, info, fixed_values, in
     raise TrimError(f"nearest hover of {model.insect.name}: the trim at {vary} = {value:.6g} "
                     f"just past the fold ({value_fold:.6g}) did not converge"
                     + (f": {last.message}" if last else ""),
-                    () if last is None else last.residuals, "raise margin")
+                    () if last is None else last.residuals, "raise margin",
+                    reason=ShootingError.FAILED if last is None else last.reason)

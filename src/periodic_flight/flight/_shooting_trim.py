@@ -22,7 +22,6 @@ import numpy as np
 
 from .._memo import memo, memo_store
 from ..shooting import ShootingError
-from ..shooting._newton import TIME_LIMIT
 from ._capacity import max_weight_fraction
 from ._eom import KINEMATIC_PARAMETERS, FlightModel
 from ._hover import (
@@ -47,9 +46,6 @@ _CARRIES = 1e-6
 #: guess (the same iterates), so a trim that converges has the same root as before.
 QUICK_STALL = 3
 
-#: The message of a shooting failure stopped by Newton's stall test starts with this.
-_STALLED = "periodic orbit not found: stalled"
-
 
 def held_body_guess(model: FlightModel, free=STANDARD_FREE, fixed: Mapping | None = None):
     """First guess of the trim: the held-body balance and the linear estimate of x(0).
@@ -70,11 +66,6 @@ def held_body_guess(model: FlightModel, free=STANDARD_FREE, fixed: Mapping | Non
         return None
     k = np.array([sol[name] for name in KINEMATIC_PARAMETERS])
     return np.array(hb.x0(k), dtype=float).ravel(), {name: sol[name] for name in free}
-
-
-def timed_out(exc: ShootingError) -> bool:
-    """Whether a shooting failure was its wall-clock limit (no diagnosis is worth its time)."""
-    return TIME_LIMIT in exc.message
 
 
 def shooting_trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | None = None,
@@ -139,7 +130,7 @@ def shooting_trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | No
             "; the max weight fraction could not be computed")
         guess_back = None if info is None else (
             info["x0"], {k: v for k, v in info["params"].items() if k != "_load"})
-        if timed_out(exc):
+        if exc.timed_out:
             return TrimError(
                 f"no hover of {model.insect.name} with {model.aero.name}: {exc.message} "
                 "(an integration over one wingbeat is this slow when the body's dynamics "
@@ -147,7 +138,7 @@ def shooting_trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | No
                 "for the masses)", exc.residuals,
                 "check kinematics.frequency and the masses in the data, or raise the limit "
                 "(max_integration_time=..., periodic-flight analyze --max-integration-time "
-                "SECONDS, 0 for none)")
+                "SECONDS, 0 for none)", reason=exc.reason)
         return TrimError(
             f"no hover of {model.insect.name} with {model.aero.name} and free "
             f"parameters {hp.free}: {exc.message} (last residual {exc.residual:.2g}){carry}",
@@ -155,7 +146,7 @@ def shooting_trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | No
             "use the nearest hover: periodic_flight.flight.nearest_hover(model) (the smallest "
             "change of 'stroke_amplitude' that makes the trim exist), change the fixed "
             f"kinematics, or start from another guess ({exc.hint})",
-            max_weight_fraction=lam, last_guess=guess_back)
+            max_weight_fraction=lam, last_guess=guess_back, reason=exc.reason)
 
     def weight_fraction():
         # λ* depends on the model, the free set, the fixed values and the integrator only:
@@ -181,13 +172,13 @@ def shooting_trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | No
                 inside = all(lo <= orbit.params[k] <= hi for k, (lo, hi) in box.items())
             except ShootingError as exc:
                 inside = False
-                if timed_out(exc):
+                if exc.timed_out:  # no diagnosis is worth its time
                     raise error(exc, None, None) from exc
                 if diagnose:
                     lam, info = weight_fraction()
                     if lam < 1.0 - _CARRIES:
                         raise error(exc, lam, info) from exc
-                    if exc.message.startswith(_STALLED):
+                    if exc.reason == ShootingError.STALLED:
                         # it can carry the weight: Newton again with the default stall test
                         # (the quick one may have stopped an iteration that converges)
                         try:
@@ -195,7 +186,7 @@ def shooting_trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | No
                             inside = all(lo <= orbit.params[k] <= hi
                                          for k, (lo, hi) in box.items())
                         except ShootingError as again:
-                            if timed_out(again):
+                            if again.timed_out:
                                 raise error(again, None, None) from again
             if not inside:
                 orbit = solve(box)
@@ -204,6 +195,6 @@ def shooting_trim(model: FlightModel, *, free=STANDARD_FREE, fixed: Mapping | No
     except TrimError:
         raise
     except ShootingError as exc:
-        lam, info = weight_fraction() if diagnose and not timed_out(exc) else (None, None)
+        lam, info = weight_fraction() if diagnose and not exc.timed_out else (None, None)
         raise error(exc, lam, info) from exc
     return trim_result(model, hp, orbit, fixed_values)

@@ -44,11 +44,16 @@ class TrimError(ShootingError):
         fixed kinematics (see :func:`max_weight_fraction`); None when not computed.
     last_guess : tuple, optional
         ``(x0, params)`` of the max-weight orbit (a warm start for :func:`nearest_hover`).
+    reason : str, default ``"failed"``
+        How it failed: a shooting trim keeps the reason of the shooting failure (``"stalled"``,
+        ``"time_limit"``, ``"eval_time_limit"``...; see
+        :class:`~periodic_flight.shooting.ShootingError`); ``"failed"`` for the other routes.
     """
 
     def __init__(self, message: str, residuals=(), hint: str = "", *,
-                 max_weight_fraction: float | None = None, last_guess=None):
-        super().__init__(message, residuals, hint)
+                 max_weight_fraction: float | None = None, last_guess=None,
+                 reason: str = ShootingError.FAILED):
+        super().__init__(message, residuals, hint, reason=reason)
         self.max_weight_fraction = max_weight_fraction
         self.last_guess = last_guess
 

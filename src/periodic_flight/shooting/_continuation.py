@@ -39,6 +39,10 @@ class OrbitBranch:
         True when every value was reached.
     message : str
         Why it stopped (empty when complete).
+    reason : str
+        The same as a :attr:`ShootingError.reason <periodic_flight.shooting.ShootingError>`
+        (``"fold"``, ``"corrector_failed"``, or the first solve's reason; empty when
+        complete).
     """
 
     param: str
@@ -46,6 +50,7 @@ class OrbitBranch:
     orbits: tuple
     complete: bool
     message: str
+    reason: str = ""
 
     @property
     def reached(self) -> np.ndarray:
@@ -123,8 +128,9 @@ def continue_periodic_orbit(problem, param, values, *, guess=None, throw=True,
     Raises
     ------
     ShootingError
-        At a fold (turning point) or when the corrector fails; the message gives the
-        interval in which it happened.
+        At a fold (turning point; ``reason`` ``"fold"``) or when the corrector fails
+        (``"corrector_failed"``; at the first value: that solve's reason); the message gives
+        the interval in which it happened.
     ValueError
         ``param`` is not a fixed parameter, or ``values`` is empty or not finite.
 
@@ -163,19 +169,20 @@ def continue_periodic_orbit(problem, param, values, *, guess=None, throw=True,
         raise ValueError("values: expected a strictly monotone sequence of parameter values")
     orbits = []
 
-    def stop(message, residuals=()):
-        branch = OrbitBranch(param, values, tuple(orbits), False, message)
+    def stop(message, reason, residuals=()):
+        branch = OrbitBranch(param, values, tuple(orbits), False, message, reason)
         if throw:
             raise ShootingError(message, residuals,
                                 "trace the branch around the fold from the other side, or "
-                                "stop the continuation before it", branch=branch)
+                                "stop the continuation before it", branch=branch,
+                                reason=reason)
         return branch
 
     try:
         first = problem.solve(guess=guess, fixed={param: values[0]})
     except ShootingError as err:
         return stop(f"no orbit at the first value {param}={values[0]:.6g}: {err.message}",
-                    err.residuals)
+                    err.reason, err.residuals)
     orbits.append(first)
     lam, z = values[0], _z(problem, first)
     prev = None  # (lambda, z) of the point before, for the secant predictor
@@ -206,7 +213,7 @@ def continue_periodic_orbit(problem, param, values, *, guess=None, throw=True,
                         f"continuation in {param} stopped at a fold: between {param}={lam:.6g}"
                         f" and {trial:.6g} the determinant of the shooting Jacobian changes "
                         "sign (a Floquet multiplier crosses +1), so the branch turns back; "
-                        "the orbit found beyond lies on another branch")
+                        "the orbit found beyond lies on another branch", ShootingError.FOLD)
             except ShootingError as err:
                 failure, orbit = err.message, None
             if failure is None:
@@ -227,8 +234,10 @@ def continue_periodic_orbit(problem, param, values, *, guess=None, throw=True,
                     return stop(
                         f"continuation in {param} stopped at a fold near {param}={lam:.6g}: "
                         f"no nearby orbit beyond it (the multiplier closest to +1 is "
-                        f"{closest.real:.4g}{closest.imag:+.2g}j; last failure: {failure})")
+                        f"{closest.real:.4g}{closest.imag:+.2g}j; last failure: {failure})",
+                        ShootingError.FOLD)
                 return stop(f"continuation in {param} stopped at {param}={lam:.6g}: the "
-                            f"corrector failed on steps down to {abs(step):.3g} ({failure})")
+                            f"corrector failed on steps down to {abs(step):.3g} ({failure})",
+                            ShootingError.CORRECTOR_FAILED)
             step *= 0.5
     return OrbitBranch(param, values, tuple(orbits), True, "")

@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from ._errors import ShootingError
+
 __all__ = ["Deadline", "RootResult", "ipopt", "newton", "singular", "wall_clock"]
 
 #: Relative size of the smallest singular value below which J counts as singular: the
@@ -34,7 +36,11 @@ _SINGULAR = 1e-8
 
 @dataclass
 class RootResult:
-    """Outcome of a root finder (internal): the iterate, G and J there, and the history."""
+    """Outcome of a root finder (internal): the iterate, G and J there, and the history.
+
+    ``reason`` says why it failed in words; ``code`` the same as one of
+    :attr:`ShootingError.REASONS <periodic_flight.shooting.ShootingError.REASONS>`.
+    """
 
     z: np.ndarray
     G: np.ndarray | None
@@ -43,6 +49,7 @@ class RootResult:
     converged: bool = False
     reason: str = ""
     iterations: int = 0
+    code: str = ""
 
 
 def evaluate(fun: ca.Function, z, c):
@@ -114,7 +121,8 @@ MAX_STEP = 1.0
 STALL = 6
 
 
-#: ``reason`` of a root finder stopped by its wall-clock limit starts with this.
+#: ``reason`` of a root finder stopped by a wall-clock limit starts with this (its ``code``
+#: is ``ShootingError.TIME_LIMIT`` or ``ShootingError.EVAL_TIME_LIMIT``).
 TIME_LIMIT = "time limit"
 
 
@@ -147,18 +155,17 @@ def newton(newton_fun, residual_fun, z0, c, tol, *, max_iter=40, max_step=MAX_ST
         no root is close, the full step is huge; the bound keeps the iterate where the model
         is meaningful and lets the stall test below end the iteration.
     stall : int, default 6
-        Stop (``reason`` starts with "stalled") when ``stall`` consecutive iterations have not
+        Stop (``code`` ``"stalled"``) when ``stall`` consecutive iterations have not
         halved the best residual so far; ``0`` disables. A converging Newton iteration halves
         it every step or two, so this only ends iterations that cannot converge.
     deadline : float, optional
-        :func:`time.monotonic` time after which the iteration stops (``reason`` starts with
-        :data:`TIME_LIMIT`); tested before every evaluation, which itself is not interrupted.
+        :func:`time.monotonic` time after which the iteration stops (``code``
+        ``"time_limit"``); tested before every evaluation, which itself is not interrupted.
     progress : callable, optional
         Called with one line per iteration (iteration, ‖G‖∞, seconds so far).
     eval_time : float, optional
         Wall-clock limit (s) of one evaluation of G or J; a longer one is interrupted
-        (:func:`wall_clock`) and the iteration stops (``reason`` starts with
-        :data:`TIME_LIMIT`).
+        (:func:`wall_clock`) and the iteration stops (``code`` ``"eval_time_limit"``).
     """
     try:
         return _newton(newton_fun, residual_fun, z0, c, tol, max_iter=max_iter,
@@ -170,8 +177,9 @@ def newton(newton_fun, residual_fun, z0, c, tol, *, max_iter=40, max_step=MAX_ST
         partial = slow.args[0] if slow.args else None
         if partial is None:  # at the initial guess
             return RootResult(np.asarray(z0, dtype=float).copy(), None, None, [], False,
-                              reason)
+                              reason, code=ShootingError.EVAL_TIME_LIMIT)
         partial.converged, partial.reason = False, reason
+        partial.code = ShootingError.EVAL_TIME_LIMIT
         return partial
 
 
@@ -199,12 +207,18 @@ def _newton(newton_fun, residual_fun, z0, c, tol, *, max_iter, max_step, stall,
     def stopped(res, it):
         res.reason = (f"{TIME_LIMIT} reached after {it} Newton iteration(s) "
                       f"({time.monotonic() - start:.3g} s)")
+        res.code = ShootingError.TIME_LIMIT
+        return res
+
+    def failed(res, code, reason):
+        res.code, res.reason = code, reason
         return res
 
     z = np.asarray(z0, dtype=float).copy()
     out = ev(newton_fun, z)
     if out is None:
-        return RootResult(z, None, None, [], False, "integrator failed at the initial guess")
+        return RootResult(z, None, None, [], False, "integrator failed at the initial guess",
+                          code=ShootingError.INTEGRATION_FAILED)
     G, J = out[0].ravel(), out[1]
     res = last[0] = RootResult(z, G, J)
     for it in range(max_iter + 1):
@@ -219,19 +233,19 @@ def _newton(newton_fun, residual_fun, z0, c, tol, *, max_iter, max_step, stall,
         if late():
             return stopped(res, it)
         if it == max_iter:
-            res.reason = f"no convergence in {max_iter} Newton iterations"
-            return res
+            return failed(res, ShootingError.MAX_ITER,
+                          f"no convergence in {max_iter} Newton iterations")
         try:
             dz = np.linalg.solve(J, -G)
         except np.linalg.LinAlgError:
             dz = np.full_like(G, np.nan)
         if not np.all(np.isfinite(dz)):
-            res.reason = "the Jacobian of the shooting equations is singular"
-            return res
+            return failed(res, ShootingError.SINGULAR,
+                          "the Jacobian of the shooting equations is singular")
         if stall and it >= stall and min(res.history[-stall:]) > 0.5 * min(res.history[:-stall]):
-            res.reason = (f"stalled: {stall} Newton iterations did not halve the residual "
+            return failed(res, ShootingError.STALLED,
+                          f"stalled: {stall} Newton iterations did not halve the residual "
                           f"{r:.3g} (no root nearby: a fold, or a bad guess)")
-            return res
         radius = max_step * max(1.0, float(np.max(np.abs(z))))
         size = float(np.max(np.abs(dz)))
         if size > radius:
@@ -252,12 +266,12 @@ def _newton(newton_fun, residual_fun, z0, c, tol, *, max_iter, max_step, stall,
                     break
             alpha *= 0.5
         if accepted is None and singular(J):
-            res.reason = "the Jacobian of the shooting equations is singular"
-            return res
+            return failed(res, ShootingError.SINGULAR,
+                          "the Jacobian of the shooting equations is singular")
         if accepted is None:
-            res.reason = ("the line search failed (no step along the Newton direction reduces "
-                          "the residual; the integrator may fail along it)")
-            return res
+            return failed(res, ShootingError.LINE_SEARCH,
+                          "the line search failed (no step along the Newton direction "
+                          "reduces the residual; the integrator may fail along it)")
         z_prev, (z, trial) = z, accepted
         G = trial[0].ravel()
         if jacobian_fun is None:
@@ -273,8 +287,8 @@ def _newton(newton_fun, residual_fun, z0, c, tol, *, max_iter, max_step, stall,
                 J = ev(jacobian_fun, z)
                 J = None if J is None else J[0]
         if J is None:
-            res.reason = "integrator failed at an accepted Newton step"
-            return res
+            return failed(res, ShootingError.INTEGRATION_FAILED,
+                          "integrator failed at an accepted Newton step")
     return res  # pragma: no cover - the loop always returns
 
 
@@ -283,16 +297,20 @@ def ipopt(solver: ca.Function, newton_fun, z0, c, lbx, ubx, ng, tol) -> RootResu
     try:
         sol = solver(x0=z0, p=c, lbx=lbx, ubx=ubx, lbg=np.zeros(ng), ubg=np.zeros(ng))
     except RuntimeError as err:
-        return RootResult(np.asarray(z0, float), None, None, [], False, f"ipopt failed: {err}")
+        return RootResult(np.asarray(z0, float), None, None, [], False, f"ipopt failed: {err}",
+                          code=ShootingError.IPOPT)
     stats = solver.stats()
     z = np.array(sol["x"], dtype=float).ravel()
     out = evaluate(newton_fun, z, c)
     if out is None:
-        return RootResult(z, None, None, [], False, "integrator failed at ipopt's answer")
+        return RootResult(z, None, None, [], False, "integrator failed at ipopt's answer",
+                          code=ShootingError.INTEGRATION_FAILED)
     G, J = out[0].ravel(), out[1]
     r = float(np.max(np.abs(G)))
     ok = r <= tol
     status = str(stats.get("return_status", "?"))
-    reason = "" if ok else (f"{TIME_LIMIT} reached in ipopt ('{status}')" if "Time" in status
+    timed = "Time" in status  # ipopt's "Maximum_WallTime_Exceeded" (or CPU time)
+    reason = "" if ok else (f"{TIME_LIMIT} reached in ipopt ('{status}')" if timed
                             else f"ipopt stopped with '{status}'")
-    return RootResult(z, G, J, [r], ok, reason, int(stats.get("iter_count", 0)))
+    code = "" if ok else (ShootingError.TIME_LIMIT if timed else ShootingError.IPOPT)
+    return RootResult(z, G, J, [r], ok, reason, int(stats.get("iter_count", 0)), code)

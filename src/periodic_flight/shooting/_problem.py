@@ -571,7 +571,8 @@ class PeriodicOrbitProblem:
                     f"integrator 'rk': the step error estimate {err:.3g} stays above tol "
                     f"with {self._integ.steps} steps per period", root.history,
                     "use integrator='cvodes' (stiff problems, kinks off the step boundaries) "
-                    "or raise integrator_options={'steps': ...}")
+                    "or raise integrator_options={'steps': ...}",
+                    reason=ShootingError.STEP_ERROR)
             self._integ.steps *= 2
             self._build()
             z0 = root.z
@@ -581,7 +582,7 @@ class PeriodicOrbitProblem:
 
     def _root(self, z0, c, lbx, ubx, fallback=True, deadline=None) -> RootResult:
         bounded = bool(self.bounds)
-        history, reasons = [], []
+        history, reasons, codes = [], [], []
         if not bounded:
             root = newton(self._newton, self._residual, z0, c, self.tol,
                           **self._newton_opts(deadline))
@@ -589,26 +590,28 @@ class PeriodicOrbitProblem:
             if root.converged:
                 return self._accept(root, "newton", history, c)
             reasons.append(f"Newton: {root.reason}")
-            if deadline is not None and time.monotonic() > deadline:
+            timed = (ShootingError.TIME_LIMIT, ShootingError.EVAL_TIME_LIMIT)
+            if deadline is not None and time.monotonic() > deadline and root.code not in timed:
                 # an integration cut by the alarm looks like an integrator failure
-                root.reason = (root.reason if root.reason.startswith(TIME_LIMIT) else
-                               f"{TIME_LIMIT} reached after {root.iterations} Newton "
-                               "iteration(s)")
-            if root.reason.startswith(TIME_LIMIT):
-                self._time_out(root.reason, history)
+                root.reason = f"{TIME_LIMIT} reached after {root.iterations} Newton iteration(s)"
+                root.code = ShootingError.TIME_LIMIT
+            if root.code in timed:
+                self._time_out(root.reason, root.code, history)
             if root.G is None or not fallback:  # ipopt cannot start where Newton could not
                 kind = "guess" if root.G is None else (
-                    "singular" if "singular" in root.reason else "converge")
+                    "singular" if root.code == ShootingError.SINGULAR else "converge")
                 raise ShootingError(f"periodic orbit not found: {root.reason}", history,
-                                    _HINTS[kind])
+                                    _HINTS[kind], reason=root.code or ShootingError.FAILED)
+            codes.append(root.code)
         left = None if deadline is None else deadline - time.monotonic()
         if left is not None and left <= 0:
-            self._time_out(f"{TIME_LIMIT} reached before ipopt", history)
+            self._time_out(f"{TIME_LIMIT} reached before ipopt", ShootingError.TIME_LIMIT,
+                           history)
         root = ipopt(self._ipopt_solver(left), self._newton, z0, c, lbx, ubx, len(z0),
                      self.tol)
         history += root.history
-        if root.reason.startswith(TIME_LIMIT):
-            self._time_out(root.reason, history)
+        if root.code == ShootingError.TIME_LIMIT:
+            self._time_out(root.reason, root.code, history)
         if not root.converged and root.G is not None:
             polish = newton(self._newton, self._residual, root.z, c, self.tol,
                             **{**self._newton_opts(deadline), "max_iter": 8})
@@ -620,9 +623,12 @@ class PeriodicOrbitProblem:
         if root.converged:
             return self._accept(root, "ipopt", history, c)
         reasons.append(f"ipopt: {root.reason}")
-        kind = "singular" if any("singular" in r for r in reasons) else "converge"
+        codes.append(root.code)
+        code = (ShootingError.SINGULAR if ShootingError.SINGULAR in codes
+                else root.code or ShootingError.FAILED)
+        kind = "singular" if code == ShootingError.SINGULAR else "converge"
         raise ShootingError("periodic orbit not found: " + "; ".join(reasons), history,
-                            _HINTS[kind])
+                            _HINTS[kind], reason=code)
 
     def _newton_opts(self, deadline=None) -> dict:
         """Newton's options: the guard; with CVODES, J apart from G (trials cost G only).
@@ -638,10 +644,11 @@ class PeriodicOrbitProblem:
         return {**opts, "jacobian_fun": self._jacobian,
                 "reuse_below": float(np.sqrt(self._integ.jacobian_tol))}
 
-    def _time_out(self, reason, history):
+    def _time_out(self, reason, code, history):
         limit = "" if self.max_time is None else f"; max_time = {self.max_time:g} s"
-        hint = _HINTS["eval_time" if "of one integration" in reason else "time"]
-        raise ShootingError(f"periodic orbit not found: {reason}{limit}", history, hint)
+        hint = _HINTS["eval_time" if code == ShootingError.EVAL_TIME_LIMIT else "time"]
+        raise ShootingError(f"periodic orbit not found: {reason}{limit}", history, hint,
+                            reason=code)
 
     def _accept(self, root, solver, history, c):
         if self.integrator == "cvodes" and singular(root.J, 1e2 * self._integ.jacobian_tol):
@@ -657,7 +664,8 @@ class PeriodicOrbitProblem:
             raise ShootingError(
                 "the shooting equations are satisfied but their Jacobian is singular, so the "
                 "orbit is not isolated (a family of periodic orbits, or conditions that do not "
-                "fix the free parameters)", history, _HINTS["singular"])
+                "fix the free parameters)", history, _HINTS["singular"],
+                reason=ShootingError.SINGULAR)
         root.history = history
         root.solver = solver
         return root

@@ -20,7 +20,7 @@ ROOT = Path(periodic_flight.__file__).parent
 PACKAGES = ("ltp", "shooting", "aero", "cfd", "flight")
 ALLOWED = {("flight", "ltp"), ("flight", "shooting"), ("flight", "aero"), ("flight", "cfd"),
            ("cfd", "aero"), ("shooting", "ltp")}
-HELPERS = ("_memo", "_frozen", "_quadrature", "_deprecation")
+HELPERS = ("_memo", "_frozen", "_quadrature", "_deprecation", "_errors")
 
 
 def _modules() -> dict:

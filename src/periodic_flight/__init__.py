@@ -12,6 +12,7 @@ from . import cfd as cfd
 from . import flight as flight
 from . import ltp as ltp
 from . import shooting as shooting
+from ._errors import UserInputError as UserInputError
 from .ltp import FloquetDecomposition as FloquetDecomposition
 from .ltp import FourierMatrix as FourierMatrix
 from .ltp import FunctionMatrix as FunctionMatrix
@@ -60,5 +61,5 @@ __all__ = [
     "ShootingError", "OrbitBranch", "harmonic_transfer", "HarmonicTransferFunction",
     "HarmonicTruncationWarning", "bode_compare", "lift", "periodic_lqr", "PeriodicLQR", "h2_norm",
     "PiecewisePolynomialMatrix", "periodic_lqe", "PeriodicLQE", "periodic_lqg", "PeriodicLQG",
-    "hinf_norm", "step_response", "impulse_response", "LTPSimulationWarning",
+    "hinf_norm", "step_response", "impulse_response", "LTPSimulationWarning", "UserInputError",
 ]

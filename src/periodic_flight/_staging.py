@@ -15,6 +15,8 @@ import shutil
 import tempfile
 from pathlib import Path
 
+from ._errors import UserInputError
+
 __all__ = ["check_output_folder", "staged_folder"]
 
 
@@ -30,22 +32,22 @@ def check_output_folder(out, *, what: str = "out") -> Path:
 
     Raises
     ------
-    ValueError
+    UserInputError
         ``out`` is an existing file, lies below a file, or its nearest existing folder is
         not writable; the message names ``what`` (e.g. ``--out``) and the path.
     """
     out = Path(out)
     if out.exists() and not out.is_dir():
-        raise ValueError(f"{what} {str(out)!r} is an existing file, not a folder; give a "
+        raise UserInputError(f"{what} {str(out)!r} is an existing file, not a folder; give a "
                          "folder (it is created if missing)")
     base = _existing_ancestor(out.absolute())
     if not base.is_dir():
-        raise ValueError(f"{what} {str(out)!r}: {str(base)!r} is a file, so no folder can be "
+        raise UserInputError(f"{what} {str(out)!r}: {str(base)!r} is a file, so no folder can be "
                          "created below it; give another folder")
     try:  # the real test (permissions, read-only or virtual file systems)
         shutil.rmtree(tempfile.mkdtemp(prefix=".write-test-", dir=base))
     except OSError as exc:
-        raise ValueError(f"{what} {str(out)!r}: cannot write in the folder {str(base)!r} "
+        raise UserInputError(f"{what} {str(out)!r}: cannot write in the folder {str(base)!r} "
                          f"({exc.strerror or exc}); give a folder you can write to") from exc
     return out
 

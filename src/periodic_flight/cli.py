@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import traceback
 
 #: Modules that contribute sub-commands; each defines ``register(subparsers)``.
 _COMMAND_MODULES = (
@@ -43,15 +44,34 @@ def user_errors() -> tuple:
     """The exception classes that mean a user's mistake (bad data, no hover, a bad path).
 
     The command prints them as one ``error:`` line on stderr with exit status 2; anything
-    else is a defect of the package and keeps its traceback.
+    else is a defect of the package: its traceback is shown, then a line asking for a report
+    (exit status 1).
+
+    Returns
+    -------
+    tuple of type
+        :class:`~periodic_flight.UserInputError` (bad input: insect data, tables, hover files,
+        ``--vary``/``--log``/``--hold``, output folders, model names and settings; its
+        subclasses ``InsectDataError`` and ``TabulatedDataError``), the errors of a path the
+        user named that cannot be read or written (``FileNotFoundError``,
+        ``PermissionError``, ``IsADirectoryError``, ``NotADirectoryError``), and the
+        diagnosed failures of the solvers on the user's problem (``ShootingError`` and its
+        ``TrimError``: no hover, a time limit; ``CFDError``: a flow that does not become
+        periodic; ``TransitionError``). A bare ``ValueError`` is not among them: it is a bug.
     """
+    from ._errors import UserInputError
     from .cfd import CFDError
     from .ltp import TransitionError
     from .shooting import ShootingError
 
-    # ValueError covers InsectDataError, TabulatedDataError, UnicodeDecodeError and bad
-    # arguments; OSError a missing file or an output folder that cannot be written
-    return (ValueError, OSError, ShootingError, CFDError, TransitionError)
+    return (UserInputError, FileNotFoundError, PermissionError, IsADirectoryError,
+            NotADirectoryError, ShootingError, CFDError, TransitionError)
+
+
+#: The line after the traceback of an error that is not the user's.
+INTERNAL_ERROR = ("internal error: this is a bug in periodic_flight {version}, not a problem "
+                  "with your input; please report it with the traceback above and the command "
+                  "line")
 
 
 def one_line(exc: BaseException) -> str:
@@ -65,7 +85,9 @@ def one_line(exc: BaseException) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; return the exit status.
 
-    A user's error (:func:`user_errors`) is one ``error:`` line on stderr and status 2.
+    A user's error (:func:`user_errors`) is one ``error:`` line on stderr and status 2; any
+    other exception is a defect of the package: its traceback and a line asking for a
+    report (:data:`INTERNAL_ERROR`) on stderr, status 1.
     """
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -80,6 +102,12 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
+    except Exception:
+        from . import __version__
+
+        traceback.print_exc(file=sys.stderr)
+        print(INTERNAL_ERROR.format(version=__version__), file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -165,3 +165,66 @@ def test_a_wingbeat_too_slow_for_the_body_ends_within_the_limit(tmp_path, capsys
     assert rc == 2 and "time limit" in err and "--max-integration-time" in err
     assert len(err.strip().splitlines()) == 1
     assert elapsed < 40  # 4 s of trim, the rest is building the model
+
+
+# ---- triage: the user's mistakes are one line, the package's own bugs keep their traceback --
+@pytest.mark.parametrize("extra, words", [
+    (["--hold", "wing.mass"], ["--hold wing.mass", "write PATH=RULE"]),
+    (["--workers", "0"], ["--workers 0", "use 1 or more"]),
+    (["--aero", "quasi-stedy"], ["aero='quasi-stedy'", "use one of"]),
+    (["--vary", "wing.mass=1x:2x:0"], ["NUM=0", "at least 1"]),
+])
+def test_a_users_mistake_is_one_line_naming_the_field_and_the_fix(extra, words, tmp_path,
+                                                                   capsys, monkeypatch):
+    from periodic_flight.flight import _sweep as sweep_module
+
+    def never(*a, **k):
+        raise AssertionError("no point may be computed")
+
+    monkeypatch.setattr(sweep_module, "run_chain", never)
+    vary = [] if "--vary" in extra else ["--vary", "wing.mass=1x:2x:2"]
+    rc = main(["sweep", "dronefly", *vary, *extra, "--out", str(tmp_path / "o"), "--quiet"])
+    out, err = capsys.readouterr()
+    assert rc == 2 and out == "" and "Traceback" not in err
+    assert err.startswith("error: ") and len(err.strip().splitlines()) == 1, err
+    for word in words:
+        assert word in err
+
+
+@pytest.mark.parametrize("command", ["analyze", "sweep"])
+@pytest.mark.parametrize("bug", [ValueError("bug"), OSError("bug"), KeyError("bug")])
+def test_an_internal_error_keeps_its_traceback(command, bug, tmp_path, capsys, monkeypatch):
+    """A ValueError (or OSError) from the package's own code is no user error: it is shown."""
+    from periodic_flight.flight import _analyze
+    from periodic_flight.flight import _sweep as sweep_module
+
+    def broken(*a, **k):
+        raise bug
+
+    monkeypatch.setattr(_analyze, "analyze", broken)
+    monkeypatch.setattr(sweep_module, "sweep", broken)
+    args = (["analyze", "dronefly", "--quiet", "--cases", "", "--no-bode"]
+            if command == "analyze" else ["sweep", "dronefly", "--vary", "wing.mass=1x:2x:2"])
+    rc = main([*args, "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert rc == 1
+    assert "Traceback (most recent call last)" in err and f"{type(bug).__name__}: " in err
+    assert "in broken" in err  # the frame that raised it
+    assert err.strip().splitlines()[-1].startswith("internal error: this is a bug in "
+                                                   "periodic_flight")
+    assert not (tmp_path / "o").exists()
+
+
+def test_user_error_classes_are_precise():
+    from periodic_flight import UserInputError
+    from periodic_flight.aero import TabulatedDataError
+    from periodic_flight.cli import user_errors
+    from periodic_flight.flight import InsectDataError, TrimError
+
+    caught = user_errors()
+    for cls in (UserInputError, InsectDataError, TabulatedDataError, TrimError,
+                FileNotFoundError, PermissionError, IsADirectoryError):
+        assert issubclass(cls, caught), cls
+    for cls in (ValueError, OSError, KeyError, TypeError, RuntimeError, UnicodeDecodeError):
+        assert not issubclass(cls, caught), cls
+    assert issubclass(UserInputError, ValueError)  # callers catching ValueError still do

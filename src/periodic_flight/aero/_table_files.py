@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .._errors import UserInputError
+
 __all__ = ["LoadsTable", "TabulatedDataError", "read_table", "sample_phases"]
 
 #: Largest gap between samples, as a fraction of the period.
@@ -32,7 +34,7 @@ MAX_GAP = 1.0 / 8.0
 _EVEN = 1e-3
 
 
-class TabulatedDataError(ValueError):
+class TabulatedDataError(UserInputError):
     """A file of tabulated loads is unreadable, incomplete, or its samples are not one period."""
 
 

@@ -53,6 +53,7 @@ def _insects(args: argparse.Namespace) -> int:
 def _analyze(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from .._errors import UserInputError
     from .._staging import check_output_folder
     from ._analyze import analyze
     from ._registry import aero_model
@@ -64,7 +65,7 @@ def _analyze(args: argparse.Namespace) -> int:
         options = {"progress": True}  # tqdm bars over the runs and the steps
     try:
         aero = aero_model(args.aero, **options)
-    except ValueError as exc:
+    except UserInputError as exc:
         which = " / ".join(f"--cfd-{k.replace('_', '-')}" for k in options) or "--aero"
         print(f"error: {which}: {exc}", file=sys.stderr)
         return 2

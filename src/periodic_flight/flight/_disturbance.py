@@ -23,6 +23,7 @@ import casadi as ca
 import numpy as np
 import scipy.linalg as sla
 
+from .._errors import UserInputError
 from .._frozen import frozen_array
 from ..ltp import average
 from ._averaged import averaged_model
@@ -66,7 +67,7 @@ def case_letter(case) -> str:
         return case
     if isinstance(case, str) and case in _BY_NAME:
         return _BY_NAME[case]
-    raise ValueError(f"case={case!r}: use one of {_VALID} (flight-model §12)")
+    raise UserInputError(f"case={case!r}: use one of {_VALID} (flight-model §12)")
 
 
 def relative_errors(prediction, nonlinear) -> dict:
@@ -311,7 +312,7 @@ def _mode_state(fd, kind, amplitude) -> np.ndarray:
     modes = identify_modes(fd.exponents, 1.0)
     chosen = [m for m in modes if m.kind == kind]
     if not chosen:
-        raise ValueError(
+        raise UserInputError(
             f"no {kind} Floquet mode: the exponents {np.round(fd.exponents, 5)} have the "
             f"structure {tuple(m.kind for m in modes)}; use case 'c' or 'd'")
     j = int(np.argmin(np.abs(fd.exponents - chosen[0].value)))

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._errors import UserInputError
 from ._eom import KINEMATIC_PARAMETERS, FlightModel
 from ._trim_result import NearestChange
 
@@ -83,7 +84,7 @@ def _read(path: Path) -> dict:
             raise ValueError("it has no 'hover_record' (written before this release?)")
         return data["hover_record"]
     except (OSError, ValueError, KeyError) as exc:
-        raise ValueError(f"hover file {str(path)!r}: cannot be read as the orbit.npz or "
+        raise UserInputError(f"hover file {str(path)!r}: cannot be read as the orbit.npz or "
                          f"summary.json of an analysis: {exc}; rerun the analysis without "
                          "--hover") from exc
 
@@ -106,7 +107,7 @@ def load_hover(path, model: FlightModel):
 
     Raises
     ------
-    ValueError
+    UserInputError
         The file is not such a file, or its hover belongs to another insect, another
         aerodynamic model, or other data or settings of the same names.
     """
@@ -120,18 +121,18 @@ def load_hover(path, model: FlightModel):
         insect, aero, fp = rec["insect"], rec["aero"], rec["fingerprint"]
         _parse(rec)
     except (KeyError, TypeError, AttributeError, ValueError) as exc:
-        raise ValueError(f"{where}: malformed hover record ({exc}); rerun the analysis "
+        raise UserInputError(f"{where}: malformed hover record ({exc}); rerun the analysis "
                          "without --hover") from exc
     if insect != model.insect.name or aero != model.aero.name:
-        raise ValueError(f"{where} holds a hover of {insect!r} with {aero!r} aerodynamics, "
+        raise UserInputError(f"{where} holds a hover of {insect!r} with {aero!r} aerodynamics, "
                          f"not of {model.insect.name!r} with {model.aero.name!r}; give the "
                          "file of a run of this insect and model")
     if fp != fingerprint(model):
-        raise ValueError(f"{where}: the hover of {insect!r} ({aero}) was computed with other "
+        raise UserInputError(f"{where}: the hover of {insect!r} ({aero}) was computed with other "
                          "insect data or model settings than these (fingerprint "
                          f"{fp} ≠ {fingerprint(model)}); rerun the analysis without --hover")
     if not model.aero.symbolic:
-        raise ValueError(f"{where}: reusing a hover needs a symbolic aerodynamic model; "
+        raise UserInputError(f"{where}: reusing a hover needs a symbolic aerodynamic model; "
                          f"{aero} is numeric (rerun its trim)")
     return solve_record(model, rec)
 

@@ -16,6 +16,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
+from .._errors import UserInputError
+
 __all__ = ["FIELDS", "InsectDataError", "PAPER_TRIM", "RE_TOLERANCE", "SCHEMA", "TOP_LEVEL",
            "UNITS", "check_relations", "did_you_mean", "read_quantity"]
 
@@ -47,7 +49,7 @@ _QUANTITY_KEYS = ("value", "unit", "source")
 _DEG = math.pi / 180.0
 
 
-class InsectDataError(ValueError):
+class InsectDataError(UserInputError):
     """An insect data file is incomplete, uses a wrong unit or holds an implausible value."""
 
 

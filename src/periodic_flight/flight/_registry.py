@@ -9,6 +9,7 @@ from __future__ import annotations
 import importlib
 from types import MappingProxyType
 
+from .._errors import UserInputError
 from ..aero import AeroModel
 
 __all__ = ["AERO_MODELS", "aero_model"]
@@ -33,8 +34,8 @@ def aero_model(aero=None, **options) -> AeroModel:
 
     Raises
     ------
-    ValueError
-        An unknown name.
+    UserInputError
+        An unknown name (a ``ValueError``).
 
     Examples
     --------
@@ -44,12 +45,12 @@ def aero_model(aero=None, **options) -> AeroModel:
     """
     if isinstance(aero, AeroModel):
         if options:
-            raise ValueError(f"options {sorted(options)} are for a named model, not for the "
+            raise UserInputError(f"options {sorted(options)} are for a named model, not for the "
                              f"instance {aero!r}")
         return aero
     name = "quasi-steady" if aero is None else aero
     if name not in AERO_MODELS:
-        raise ValueError(f"aero={aero!r}: use one of {tuple(AERO_MODELS)} or an AeroModel "
+        raise UserInputError(f"aero={aero!r}: use one of {tuple(AERO_MODELS)} or an AeroModel "
                          "instance")
     module, attribute = AERO_MODELS[name].split(":")
     return getattr(importlib.import_module(module), attribute)(**options)

@@ -25,6 +25,7 @@ from types import MappingProxyType
 
 import numpy as np
 
+from .._errors import UserInputError
 from ._insect import Insect, load_insect
 from ._registry import aero_model
 from ._sweep_grid import axis, grid
@@ -162,7 +163,7 @@ def _axes(insect, vary, log, hold) -> tuple:
         axes.append(axis(spec, insect, log=path in log, hold=hold.pop(path, None)))
     unknown = (log | set(hold)) - {a.path for a in axes}
     if unknown:
-        raise ValueError(f"--log/--hold {sorted(unknown)}: not a swept field (swept: "
+        raise UserInputError(f"--log/--hold {sorted(unknown)}: not a swept field (swept: "
                          f"{[a.path for a in axes]})")
     return tuple(axes)
 
@@ -232,7 +233,7 @@ def sweep(insect, vary, *, aero="quasi-steady", log=(), hold: Mapping | None = N
     axes = _axes(data, vary, log, hold)
     model = aero_model(aero)
     if not model.symbolic:
-        raise ValueError(f"aero={model.name!r}: a sweep needs a symbolic aerodynamic model "
+        raise UserInputError(f"aero={model.name!r}: a sweep needs a symbolic aerodynamic model "
                          "(its hovers are continued by shooting)")
     shape, values, insects = grid(data, axes)
     keys = {ij: point_key(ins, repr(model), nearest) for ij, ins in insects.items()}

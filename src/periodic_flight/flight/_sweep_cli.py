@@ -12,7 +12,8 @@ reported in one line on stderr with exit status 2, before any work.
 from __future__ import annotations
 
 import argparse
-import sys
+
+from .._errors import UserInputError
 
 __all__ = ["register"]
 
@@ -22,7 +23,7 @@ def _hold(items) -> dict:
     for item in items or ():
         path, sep, rule = item.partition("=")
         if not sep or not rule:
-            raise ValueError(f"--hold {item}: write PATH=RULE (e.g. wing.mass=total)")
+            raise UserInputError(f"--hold {item}: write PATH=RULE (e.g. wing.mass=total)")
         out[path.strip()] = rule.strip()
     return out
 
@@ -31,19 +32,16 @@ def _sweep(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .._staging import check_output_folder
-    from ._insect import InsectDataError
     from ._sweep import sweep
 
-    try:
-        if args.workers is not None and args.workers < 1:
-            raise ValueError(f"--workers {args.workers}: use 1 or more")
-        out = check_output_folder(Path(args.out), what="--out")  # before the (long) sweep
-        res = sweep(args.insect, args.vary, aero=args.aero, log=args.log or (),
-                    hold=_hold(args.hold), nearest=not args.no_nearest, workers=args.workers,
-                    cache=None if args.no_cache else out / "cache", progress=not args.quiet)
-    except (ValueError, InsectDataError, FileNotFoundError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    # bad input raises UserInputError (InsectDataError among them) or FileNotFoundError:
+    # one line on stderr, status 2 (periodic_flight.cli.main)
+    if args.workers is not None and args.workers < 1:
+        raise UserInputError(f"--workers {args.workers}: use 1 or more")
+    out = check_output_folder(Path(args.out), what="--out")  # before the (long) sweep
+    res = sweep(args.insect, args.vary, aero=args.aero, log=args.log or (),
+                hold=_hold(args.hold), nearest=not args.no_nearest, workers=args.workers,
+                cache=None if args.no_cache else out / "cache", progress=not args.quiet)
     paths = res.write(out, figures=not args.no_figures)
     print(repr(res))
     for line in res.held:

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._errors import UserInputError
 from ._insect import Insect
 from ._insect_fields import (
     FIELDS,
@@ -114,12 +115,12 @@ def _check_path(path: str, insect: Insect) -> float:
     """The insect's value of ``path``; ValueError for an unknown or non-numeric field."""
     known = [f"{s}.{k}" for s in _SECTIONS for k in FIELDS[s]]
     if path not in known:
-        raise ValueError(f"--vary {path}: unknown field{did_you_mean(path, known)} (fields: "
+        raise UserInputError(f"--vary {path}: unknown field{did_you_mean(path, known)} (fields: "
                          f"{', '.join(known)})")
     section, name = path.split(".", 1)
     value = getattr(getattr(insect, section), name)
     if isinstance(value, str) or _dimension(path) == "text":
-        raise ValueError(f"--vary {path}: not a numeric field (its value is {value!r})")
+        raise UserInputError(f"--vary {path}: not a numeric field (its value is {value!r})")
     return float(value)
 
 
@@ -129,10 +130,10 @@ def _number(text: str, path: str, own: float, angle: bool) -> float:
     try:
         x = float(body)
     except ValueError:
-        raise ValueError(f"--vary {path}: {text!r} is not a number (write START:STOP:NUM, "
+        raise UserInputError(f"--vary {path}: {text!r} is not a number (write START:STOP:NUM, "
                          f"e.g. {path}=0.5x:2x:5)") from None
     if not math.isfinite(x):
-        raise ValueError(f"--vary {path}: {text!r} is not a finite number")
+        raise UserInputError(f"--vary {path}: {text!r} is not a finite number")
     return x * own if factor else (math.radians(x) if angle else x)
 
 
@@ -151,19 +152,19 @@ def axis(spec, insect: Insect, *, log: bool = False, hold: str | None = None) ->
         own = _check_path(path, insect)
         parts = rng.split(":")
         if not sep or len(parts) != 3:
-            raise ValueError(f"--vary {spec}: write PATH=START:STOP:NUM (e.g. "
+            raise UserInputError(f"--vary {spec}: write PATH=START:STOP:NUM (e.g. "
                              "wing.mass=0.5x:2x:5)")
         angle = _dimension(path) == "angle"
         start, stop = (_number(p, path, own, angle) for p in parts[:2])
         try:
             num = int(parts[2])
         except ValueError:
-            raise ValueError(f"--vary {spec}: NUM={parts[2]!r} must be a whole number "
+            raise UserInputError(f"--vary {spec}: NUM={parts[2]!r} must be a whole number "
                              ">= 1") from None
         if num < 1:
-            raise ValueError(f"--vary {spec}: NUM={num} must be at least 1")
+            raise UserInputError(f"--vary {spec}: NUM={num} must be at least 1")
         if log and (start <= 0 or stop <= 0):
-            raise ValueError(f"--log {path}: a log axis needs positive ends, got {start:g} "
+            raise UserInputError(f"--log {path}: a log axis needs positive ends, got {start:g} "
                              f"and {stop:g}")
         values = (np.geomspace(start, stop, num) if log and num > 1
                   else np.linspace(start, stop, num))
@@ -172,12 +173,12 @@ def axis(spec, insect: Insect, *, log: bool = False, hold: str | None = None) ->
         own = _check_path(path, insect)
         values = np.atleast_1d(np.asarray(values, dtype=float))
         if values.ndim != 1 or values.size < 1 or not np.all(np.isfinite(values)):
-            raise ValueError(f"vary[{path!r}]: give at least one finite value (1D)")
+            raise UserInputError(f"vary[{path!r}]: give at least one finite value (1D)")
     choices = HOLDS.get(path, {})
     if hold is None:
         hold = next(iter(choices), "")
     elif hold not in choices:
-        raise ValueError(f"--hold {path}={hold}: use one of {list(choices) or ['(none)']}")
+        raise UserInputError(f"--hold {path}={hold}: use one of {list(choices) or ['(none)']}")
     values = np.array(values, dtype=float)
     values.setflags(write=False)
     factors = values / own if own != 0 else np.full(values.shape, math.nan)
@@ -269,10 +270,10 @@ def grid(insect: Insect, axes) -> tuple[tuple, np.ndarray, dict]:
     """
     axes = tuple(axes)
     if not 1 <= len(axes) <= 2:
-        raise ValueError(f"vary: give one or two fields, got {len(axes)}")
+        raise UserInputError(f"vary: give one or two fields, got {len(axes)}")
     paths = [ax.path for ax in axes]
     if len(set(paths)) != len(paths):
-        raise ValueError(f"vary: {paths} names a field twice")
+        raise UserInputError(f"vary: {paths} names a field twice")
     shape = tuple(ax.values.size for ax in axes)
     insects, values = {}, []
     for index in np.ndindex(*shape):
@@ -281,7 +282,7 @@ def grid(insect: Insect, axes) -> tuple[tuple, np.ndarray, dict]:
             insects[index] = point_insect(insect, axes, point)
         except InsectDataError as exc:
             at = ", ".join(f"{ax.path}={v:.4g}" for ax, v in zip(axes, point))
-            raise ValueError(f"--vary: the point {at} makes the data non-physical: {exc}; "
+            raise UserInputError(f"--vary: the point {at} makes the data non-physical: {exc}; "
                              "narrow the range") from None
         values.append(point)
     return shape, np.array(values), insects

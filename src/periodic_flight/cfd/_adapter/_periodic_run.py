@@ -55,6 +55,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..._errors import UserInputError
 from ..._frozen import freeze_fields
 from .._solver._errors import CFDError
 from .._solver._grid import EllipticGrid
@@ -164,7 +165,7 @@ class PhaseAverage:
         """Raise ValueError if ``max_cycles`` leaves fewer than ``min_cycles`` to average."""
         need = self.transient + self.min_cycles
         if max_cycles < need:
-            raise ValueError(f"max_cycles={max_cycles} < transient + min_cycles = {need}: "
+            raise UserInputError(f"max_cycles={max_cycles} < transient + min_cycles = {need}: "
                              f"raise max_cycles (phase averages typically need tens of cycles)")
 
 

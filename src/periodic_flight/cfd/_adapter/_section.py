@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from ..._errors import UserInputError
 from ..._frozen import freeze_fields
 from ..._quadrature import periodic_mean
 from ...aero import AeroModel, Tabulated, WingMotion, delta_vector
@@ -356,7 +357,7 @@ class SectionCFD(AeroModel):
         if self.chord not in ("mean", "local"):
             raise ValueError(f"chord={self.chord!r}; use 'mean' or 'local'")
         if not self.cycle_tol > 0 or self.max_cycles < 2 or self.samples < 16:
-            raise ValueError("cycle_tol must be > 0, max_cycles >= 2 and samples >= 16")
+            raise UserInputError("cycle_tol must be > 0, max_cycles >= 2 and samples >= 16")
         if self.average is not None:
             if not isinstance(self.average, PhaseAverage):
                 raise TypeError(f"average={self.average!r}: use None or "

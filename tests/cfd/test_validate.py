@@ -115,3 +115,12 @@ def test_all_cases_write_one_json(tmp_path, monkeypatch):
     assert [r.case for r in results] == list(cfd.CASES)
     assert set(data) == set(cfd.CASES)
     assert data["cylinder-re40"]["cd"] == pytest.approx(results[0].values["cd"])
+
+
+def test_cli_out_naming_a_file_is_a_user_error(tmp_path, capsys):
+    a_file = tmp_path / "a_file"
+    a_file.write_text("x")
+    rc = main(["cfd", "validate", "ellipse-translation", "--out", str(a_file)])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.startswith("error: ") and "a_file" in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err

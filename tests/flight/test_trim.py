@@ -90,3 +90,62 @@ def test_multiple_shooting_and_bounded_paths_agree(dronefly_model, dronefly_hove
         for k in _ANGLES:
             assert r.params_deg[k] == pytest.approx(dronefly_hover.params_deg[k], abs=1e-6)
         np.testing.assert_allclose(r.x0, dronefly_hover.x0, atol=1e-8)
+
+
+# ---- the trim branches on ShootingError.reason, never on the wording of the message -------
+class _FailsFirst:
+    """An orbit problem whose first solve raises ``error``; later solves are the real ones."""
+
+    def __init__(self, problem, error, calls):
+        self.problem, self.error, self.calls = problem, error, calls
+
+    def solve(self, *args, **kwargs):
+        self.calls.append((kwargs.get("stall"), kwargs.get("fallback")))
+        if len(self.calls) == 1:
+            raise self.error
+        return self.problem.solve(*args, **kwargs)
+
+
+@pytest.mark.parametrize("reason, second", [
+    ("stalled", (None, False)),     # the weight can be carried: Newton again, default stall
+    ("max_iter", (None, True)),     # not a stall: straight to the bounded solve
+])
+def test_trim_retries_a_stalled_newton_by_its_reason(reason, second, dronefly_model,
+                                                     monkeypatch):
+    from periodic_flight.flight import _shooting_trim
+    from periodic_flight.shooting import ShootingError
+
+    real, calls = _shooting_trim.orbit_problem, []
+    # worded unlike any solver message: only the reason can steer the trim
+    error = ShootingError("Newton gave up", [1.0, 0.9], "a hint", reason=reason)
+    monkeypatch.setattr(_shooting_trim, "orbit_problem",
+                        lambda *a, **k: _FailsFirst(real(*a, **k), error, calls))
+    result = _shooting_trim.shooting_trim(dronefly_model)
+    assert result.residual <= 1e-10
+    assert calls == [(_shooting_trim.QUICK_STALL, False), second]
+
+
+@pytest.mark.parametrize("reason", ["time_limit", "eval_time_limit"])
+def test_a_timed_out_trim_is_not_diagnosed_and_keeps_its_reason(reason, dronefly_model,
+                                                               monkeypatch):
+    from periodic_flight.flight import _nearest, _shooting_trim, nearest_hover
+    from periodic_flight.shooting import ShootingError
+
+    real, calls = _shooting_trim.orbit_problem, []
+    monkeypatch.setattr(_shooting_trim, "orbit_problem", lambda *a, **k: _FailsFirst(
+        real(*a, **k), ShootingError("too slow", [1.0], "raise it", reason=reason), calls))
+    monkeypatch.setattr(_shooting_trim, "max_weight_fraction", _never)
+    with pytest.raises(TrimError, match="this slow when the body's dynamics") as info:
+        _shooting_trim.shooting_trim(dronefly_model)
+    assert info.value.reason == reason and info.value.timed_out
+    assert info.value.max_weight_fraction is None and len(calls) == 1
+    # nearest_hover does not search for a fold after a time-out: it re-raises
+    calls.clear()
+    monkeypatch.setattr(_nearest, "_nearest_after", _never)
+    with pytest.raises(TrimError) as again:
+        nearest_hover(dronefly_model)
+    assert again.value.reason == reason
+
+
+def _never(*args, **kwargs):
+    raise AssertionError("not to be called after a time-out")

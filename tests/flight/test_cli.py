@@ -74,6 +74,19 @@ def test_analyze_cfd_options_are_checked_before_any_run(capsys):
     assert "--cfd-max-cycles" in err and "max_cycles" in err
 
 
+@pytest.mark.parametrize("args, flag", [
+    (["--aero", "vortex-lattice", "--vlm-steps", "4"], "--vlm-steps"),
+    (["--vlm-steps", "80"], "--vlm-steps"),
+    (["--trim-tol", "1e-3"], "--trim-tol"),
+    (["--aero", "vortex-lattice", "--trim-tol", "-1"], "--trim-tol"),
+])
+def test_analyze_numeric_options_are_checked_before_any_run(args, flag, capsys):
+    # --vlm-steps only with the lattice, at least 8; --trim-tol only with a numeric model, > 0
+    assert main(["analyze", "dronefly", *args, "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {flag}") and "Traceback" not in err, err
+
+
 def _dronefly_text():
     src = resources.files("periodic_flight.flight").joinpath("data", "insects", "dronefly.toml")
     return src.read_text(encoding="utf-8")

@@ -235,25 +235,62 @@ class _Scaled(AeroModel):
         return self.factor * self.inner.loads(wing, t, x, xdot)
 
 
-def test_secant_steps_converge_where_the_plain_defect_correction_diverges(insect):
-    # base = 0.45 × the numeric model: the defect correction's rate 1 - J_base⁻¹ J_num is
-    # 1 - 1/0.45 = -1.22, measured as the residual's growth 1.22 per plain iteration
+@pytest.fixture(scope="module")
+def no_added_mass(insect):
+    """(quasi-steady without added mass, its direct trim, its numeric-only wrapper model)."""
     qs = QuasiSteady(added_mass="none")
-    direct = trim(FlightModel(insect, qs))  # the independent solution
-    start = {n: direct.params[n] for n in direct.free}
-    options = {"base": _Scaled(qs, 0.45), "start": start}
-    model = FlightModel(insect, _NumericOnly(qs))
-    with pytest.raises(TrimError, match="grew three times") as info:
-        trim_numeric(model, secant=False, **options)
-    assert np.all(np.diff(info.value.residuals) / info.value.residuals[:-1]
-                  == pytest.approx(0.22, abs=0.03))
-    h = trim_numeric(model, trim_tol=1e-6, **options)
-    assert h.residual < 1e-6 and h.iterations <= 8
-    assert np.all(np.diff(h.residual_history[:3]) > 0)  # the growth that starts the steps
+    return qs, trim(FlightModel(insect, qs)), FlightModel(insect, _NumericOnly(qs))
+
+
+def _assert_same_hover(h, direct):
     for name in h.free:
         assert np.degrees(h.params[name] - direct.params[name]) == pytest.approx(
             0.0, abs=2e-3), name
     assert h.x0 == pytest.approx(direct.x0, abs=1e-5)
+
+
+def test_secant_steps_converge_where_the_plain_defect_correction_diverges(no_added_mass):
+    # base = 0.45 × the numeric model: the defect correction's rate 1 - J_base⁻¹ J_num is
+    # 1 - 1/0.45 = -1.22, measured as the residual's growth 1.22 per plain iteration
+    qs, direct, model = no_added_mass  # direct: the independent solution
+    start = {n: direct.params[n] for n in direct.free}
+    options = {"base": _Scaled(qs, 0.45), "start": start}
+    with pytest.raises(TrimError, match="grew three times") as info:
+        trim_numeric(model, fallback="none", **options)
+    assert np.all(np.diff(info.value.residuals) / info.value.residuals[:-1]
+                  == pytest.approx(0.22, abs=0.03))
+    h = trim_numeric(model, trim_tol=1e-6, fallback="secant", **options)
+    assert h.residual < 1e-6 and h.iterations <= 8
+    assert np.all(np.diff(h.residual_history[:3]) > 0)  # the growth that starts the steps
+    _assert_same_hover(h, direct)
+
+
+def test_newton_steps_converge_where_the_plain_defect_correction_diverges_fast(no_added_mass):
+    # base = 0.25 × the numeric model: the plain rate 1 - 1/0.25 = -3 (the residual triples
+    # per iteration); after two growths, Newton steps with the numeric model's own Jacobian
+    # (7 one-sided runs) start from the least residual and converge to the direct trim
+    qs, direct, model = no_added_mass
+    start = {n: direct.params[n] for n in direct.free}
+    h = trim_numeric(model, trim_tol=1e-6, base=_Scaled(qs, 0.25), start=start)
+    r = np.asarray(h.residual_history)
+    assert np.all(np.diff(r[:3]) > 0)  # the two growths that start the Newton steps
+    assert r[3] == pytest.approx(r[0], rel=1e-3)  # the Newton start: the least residual
+    assert r[4] < 0.1 * r[3]  # the first Newton step gains more than a digit
+    assert h.residual < 1e-6 and h.iterations <= 9
+    _assert_same_hover(h, direct)
+
+
+def test_newton_steps_raise_with_their_history_when_the_budget_ends(no_added_mass):
+    qs, direct, model = no_added_mass
+    start = {n: direct.params[n] for n in direct.free}
+    with pytest.raises(TrimError, match="Newton steps") as info:
+        trim_numeric(model, trim_tol=1e-12, max_iter=5, base=_Scaled(qs, 0.25), start=start)
+    assert len(info.value.residuals) == 5
+
+
+def test_unknown_fallback_is_refused():
+    with pytest.raises(ValueError, match="fallback='broyden'"):
+        NumericOptions(fallback="broyden")
 
 
 # ---- derivatives by ±Δ runs ---------------------------------------------------------------

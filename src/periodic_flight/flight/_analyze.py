@@ -309,6 +309,12 @@ def analyze(insect, *, aero="quasi-steady", hover=None, nearest: bool = True,
     options = options or NumericOptions()
     data, name = model.insect, model.aero.name
     symbolic, notes = model.aero.symbolic, []
+    default_tol = NumericOptions().trim_tol
+    if not symbolic and options.trim_tol > default_tol:
+        notes.append(f"trim tolerance {options.trim_tol:g}, looser than the default "
+                     f"{default_tol:g}: the hover is a hover of the numeric model only to a "
+                     "residual of that order (units of flight-model §5), and its angles and "
+                     "roots are accordingly less certain")
     if not symbolic and nearest:
         notes.append("no nearest hover for numeric aerodynamic models: the defect-"
                      "correction trim raises TrimError if the hover does not exist")

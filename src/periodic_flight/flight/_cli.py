@@ -56,19 +56,38 @@ def _analyze(args: argparse.Namespace) -> int:
     from .._errors import UserInputError
     from .._staging import check_output_folder
     from ._analyze import analyze
+    from ._options import NumericOptions
     from ._registry import aero_model
 
     cases = tuple(c for c in args.cases.split(",") if c) if args.cases else ()
     options = ({"cycle_tol": args.cfd_cycle_tol, "max_cycles": args.cfd_max_cycles}
                if args.aero == "cfd" else {})
-    if args.aero == "vortex-lattice" and not args.quiet:
-        options = {"progress": True}  # tqdm bars over the runs and the steps
+    flags = {k: f"--cfd-{k.replace('_', '-')}" for k in options}
+    if args.aero == "vortex-lattice":
+        options = {"progress": not args.quiet}  # tqdm bars over the runs and the steps
+        if args.vlm_steps is not None:
+            options["steps_per_cycle"], flags = args.vlm_steps, {"": "--vlm-steps"}
+    elif args.vlm_steps is not None:
+        print("error: --vlm-steps: only with --aero vortex-lattice", file=sys.stderr)
+        return 2
     try:
         aero = aero_model(args.aero, **options)
     except UserInputError as exc:
-        which = " / ".join(f"--cfd-{k.replace('_', '-')}" for k in options) or "--aero"
+        which = " / ".join(flags.values()) or "--aero"
         print(f"error: {which}: {exc}", file=sys.stderr)
         return 2
+    numeric = None
+    if args.trim_tol is not None:
+        if aero.symbolic:
+            print("error: --trim-tol: only with a numeric model (--aero cfd or "
+                  "vortex-lattice; the shooting trim of a symbolic model solves to 1e-10)",
+                  file=sys.stderr)
+            return 2
+        try:
+            numeric = NumericOptions(trim_tol=args.trim_tol)
+        except ValueError as exc:
+            print(f"error: --trim-tol: {exc}", file=sys.stderr)
+            return 2
     name = Path(str(args.insect)).stem if str(args.insect).endswith(".toml") else args.insect
     out = Path(args.out) if args.out else Path("out") / "analyze" / name
     check_output_folder(out, what="--out")  # before the (long) analysis
@@ -81,7 +100,7 @@ def _analyze(args: argparse.Namespace) -> int:
     solver = (lambda m: print(f"    {m}", flush=True)) if args.verbose else None
     an = analyze(args.insect, aero=aero, hover=args.hover, nearest=not args.no_nearest,
                  disturbances=cases, bode=not args.no_bode, progress=say,
-                 max_integration_time=limit or None, solver_progress=solver)
+                 max_integration_time=limit or None, solver_progress=solver, options=numeric)
     paths = an.write(out, figures=not args.no_figures)
     s = json.loads(paths["summary.json"].read_text(encoding="utf-8"))
     print(f"{an.insect.name} ({an.aero}): {an.hover_note}")
@@ -136,6 +155,14 @@ def register(subparsers) -> None:
     a.add_argument("--cfd-max-cycles", type=int, default=30,
                    help="with --aero cfd: wingbeats after which a run that is not periodic "
                         "fails (default 30)")
+    a.add_argument("--vlm-steps", type=int, default=None, metavar="N",
+                   help="with --aero vortex-lattice: time steps per wingbeat (default 40); "
+                        "finer steps make the lattice's loads smoother in the kinematics "
+                        "(docs: vortex-lattice)")
+    a.add_argument("--trim-tol", type=float, default=None, metavar="TOL",
+                   help="with a numeric --aero: tolerance of the defect-correction trim "
+                        "residual (default 1e-4, units of flight-model section 5); a looser "
+                        "one is stated in the report")
     a.add_argument("--out", default=None, help="output folder (default out/analyze/INSECT)")
     a.add_argument("--cases", default="a,b,c,d",
                    help="disturbance cases of section 12, comma separated ('' for none)")

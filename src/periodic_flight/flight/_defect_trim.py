@@ -42,16 +42,20 @@ Accuracy of the numeric loads: the residual's noise floor
     iteration's run is then the orbit run of the ±Δ table (a cache hit), so the trim and the
     LTP model see the same loads. A model without its own ``loads_many`` is called as before.
 
-Secant (Broyden) steps where the base model's Jacobian is too far off
+Where the base model's Jacobian is too far off (``NumericOptions.fallback``)
+    Once the residual r has grown twice (until then the plain iteration with Anderson mixing
+    runs unchanged, so a case that converges with a single growth, like the dronefly with
+    the vortex lattice, is not changed), the default takes Newton steps in the 7 trim
+    unknowns with the numeric model's own Jacobian and derivatives
+    (:mod:`._defect_newton`); ``"secant"`` takes the Broyden steps below; ``"none"`` stops
+    when r grows three times in a row.
+
     With G(ΔL) the new table of one iteration (trim of ``base + ΔL``, numeric run on its
     orbit, ``L_num - L_base``) and f(ΔL) = G(ΔL) - ΔL (tables in §5 units, flattened), the
     trim is the root f = 0 and the plain iteration ΔL ← ΔL + f is Newton's step with the
     inverse Jacobian H₀ = -1: the Jacobian the base model implies (G' = 0, i.e. J_num =
     J_base). Its rate is the spectral radius of 1 - J_base⁻¹ J_num; above 1 it diverges.
-    Once the residual r grows twice in a row (``NumericOptions.secant``, default on; until
-    then the plain iteration with Anderson mixing runs unchanged, so a case that converges
-    with a single growth, like the dronefly with the vortex lattice, is not changed), each
-    further table is
+    With ``fallback="secant"`` each further table is
 
         ΔL_t = ΔL_a - λ H f_a,
         H ← H + (s - H y) sᵀH / (sᵀ H y),   s = ΔL_t - ΔL_a,  y = f_t - f_a
@@ -59,87 +63,41 @@ Secant (Broyden) steps where the base model's Jacobian is too far off
     (Broyden's "good" update of the inverse Jacobian, H seeded by H₀ and the pairs of all
     the iterations so far), a the accepted iteration (least r). Backtracking: a trial that
     lowers r is accepted and λ doubles (at most 1), otherwise λ halves; below λ = 1/16 the
-    iteration raises :class:`TrimError`. G depends on ΔL only through the 7 trim unknowns,
-    so f' = -1 + (rank ≤ 7) and a few secant pairs correct H₀ in the directions that matter.
+    iteration raises :class:`TrimError`. G depends on ΔL mostly through the 7 trim unknowns,
+    so f' ≈ -1 + (rank ≤ 7) and a few secant pairs correct H₀ in the directions that matter
+    (it also depends on ΔL through the orbit's shape, which the base model's derivatives
+    set: the reason the Newton steps carry the numeric model's derivatives).
     Measured: a base model 0.45 × the numeric one (rate -1.22: the plain iteration's
     residual grows 22 % per step) reaches 6.3e-6 at the 4th iteration (dronefly, trim_tol
     1e-4), 1.1e-7 at the 8th (trim_tol 1e-6). The hawkmoth with the vortex lattice: from
     diverging to a noisy decrease (3.6e-4 after 15 iterations with the loads stopped at
     10⁻³); with them converged to 10⁻⁵ the same history to two digits for nine iterations
     (the secant steps overshoot; the noise was not what set the rate), then a lattice flow
-    that does not repeat (docs/trim.rst, docs/vortex-lattice.rst).
+    that does not repeat (docs/trim.rst, docs/vortex-lattice.rst; measured before the
+    lattice's wake passed through the wings, ``penetration="none"``).
 """
 
 from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from .._frozen import frozen_array
 from .._quadrature import periodic_mean, uniform_phase
-from ..aero import AeroModel, Tabulated, WingMotion, check_loads
+from ..aero import check_loads
+from ._corrected import CorrectedAero
+from ._defect_newton import newton_steps
 from ._eom import FlightModel
-from ._hover import hover_problem
 from ._options import NumericOptions
 from ._runs import orbit_samples
+from ._shoot import shoot
 from ._shooting_trim import shooting_trim
 from ._stage_cache import stage_cache, stage_key
 from ._trim_result import DefectCorrection, TrimError, TrimResult
 
 __all__ = ["CorrectedAero", "defect_trim", "numeric_trim_residual"]
-
-
-@dataclass(frozen=True, eq=False)
-class CorrectedAero(AeroModel):
-    r"""A symbolic base model plus a periodic correction table: ``L = L_base + ΔL(t)`` (SI).
-
-    Parameters
-    ----------
-    base : AeroModel
-        Symbolic model (its loads, derivatives and added mass are kept).
-    correction : Tabulated
-        ΔL(t) (its derivatives are zero: the correction does not depend on the state).
-
-    Notes
-    -----
-    ``L(t, x, ẋ) = L_base(t, x, ẋ) + ΔL(t)``; along the orbit x_k on which ΔL = L_numeric −
-    L_base was sampled, L equals the numeric loads at the samples (the model that the defect
-    correction re-trims).
-    """
-
-    base: AeroModel
-    correction: Tabulated
-
-    name = "corrected"
-    description = "a symbolic base model plus a tabulated periodic correction"
-    symbolic = True
-
-    def __post_init__(self):
-        if not self.base.symbolic:
-            raise ValueError(f"base={self.base!r} has no symbolic path; use a symbolic model "
-                             "(e.g. QuasiSteady()) as the base of the correction")
-
-    def loads(self, wing: WingMotion, t, x, xdot=None):
-        """``L_base(t, x, ẋ) + ΔL(t)``, a (3, 1) CasADi expression (SI)."""
-        return self.base.loads(wing, t, x, xdot) + self.correction.loads(wing, t, x)
-
-    def __repr__(self) -> str:
-        return f"CorrectedAero({self.base!r} + table of {self.correction.phase.size} samples)"
-
-    @classmethod
-    def from_samples(cls, base: AeroModel, phase, correction, period: float,
-                     interpolation: str = "linear") -> CorrectedAero:
-        """Build from ΔL samples (n, 3) (SI) at ``phase`` (n,) in [0, 1)."""
-        phase = np.asarray(phase, dtype=float)
-        n = phase.size
-        table = Tabulated(phase=phase, orbit_loads=np.asarray(correction, dtype=float),
-                          orbit=np.zeros((n, 3)), derivatives=np.zeros((n, 3, 3)),
-                          period=float(period), interpolation=interpolation)
-        return cls(base, table)
 
 
 def numeric_trim_residual(model: FlightModel, trim_result: TrimResult, *,
@@ -162,24 +120,8 @@ def numeric_trim_residual(model: FlightModel, trim_result: TrimResult, *,
         largest magnitude of both (units of §5).
     """
     free = tuple(trim_result.free)
-    fixed = {k: v for k, v in trim_result.params.items() if k not in free}
-    hp = hover_problem(model, free=free, fixed=fixed)
     p = np.array([trim_result.params[k] for k in free], dtype=float)
-    f = hp.f
-
-    def rhs(t, y):
-        xdot = np.asarray(f(t, y[:4], p), dtype=float).ravel()
-        return np.concatenate([xdot, [y[0], y[1], y[3]]])
-
-    x0 = np.asarray(trim_result.x0, dtype=float)
-    sol = solve_ivp(rhs, (0.0, 1.0), np.concatenate([x0, np.zeros(3)]), method="DOP853",
-                    rtol=rtol, atol=1e-3 * rtol)
-    if not sol.success:
-        raise TrimError(f"integration of the orbit with {model.aero!r} failed: {sol.message}")
-    end = sol.y[:, -1]
-    per, means = end[:4] - x0, end[4:]
-    return {"periodicity": per, "means": means,
-            "residual": float(max(np.abs(per).max(), np.abs(means).max()))}
+    return shoot(model, free, trim_result.params, trim_result.x0, p, rtol=rtol)
 
 
 def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
@@ -195,7 +137,7 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
         used; a symbolic model works too, as a check).
     options : NumericOptions, optional
         ``base``, ``trim_tol``, ``max_iter``, ``samples``, ``interpolation``, ``anderson``,
-        ``secant``, ``start`` (see :class:`NumericOptions`).
+        ``fallback``, ``start`` (see :class:`NumericOptions`).
     free, fixed, x0, params
         As :func:`trim` (free kinematic parameters, values of the fixed ones, first guesses).
     progress : callable, optional
@@ -216,9 +158,9 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
     ------
     TrimError
         If the residual is not below ``trim_tol`` after ``max_iter`` iterations, if the
-        secant steps halved to 1/16 of their length still raise it (with ``secant=False``: if
-        it grows three times in a row), or if a symbolic trim fails; with the residual
-        history.
+        Newton step halved four times (``fallback="newton"``) or the secant step halved to
+        1/16 (``"secant"``) still raises it (``"none"``: if it grows three times in a row),
+        or if a symbolic trim fails; with the residual history.
 
     Notes
     -----
@@ -230,13 +172,13 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
     Anderson acceleration (Walker & Ni 2011): with ``G(ΔL_k)`` the new table and ``f_k =
     G(ΔL_k) - ΔL_k``, the next table is ``G(ΔL_k) - ΔG γ``, γ minimising ``‖f_k - ΔF γ‖₂`` over
     the last m differences ΔF, ΔG of f and G (loads scaled to §5 units); the memory restarts
-    when the residual grows. The map depends on ΔL only through the 7 trim unknowns, so a
+    when the residual grows. The map depends on ΔL mostly through the 7 trim unknowns, so a
     small memory captures it; the residual is always that of the orbit the last numeric run
     was made on.
 
-    Once the residual grows twice in a row, Broyden (secant) steps with backtracking take
-    over (module notes), seeded by the base model's Jacobian and the secant pairs of the
-    iterations so far.
+    Once the residual has grown twice, Newton steps with the numeric model's own Jacobian
+    (``fallback="newton"``) or Broyden steps seeded by the base model's (``"secant"``) take
+    over (module notes).
     """
     options = options or NumericOptions()
     base = options.base_aero
@@ -275,6 +217,18 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
         return tr, numeric, new, numeric_trim_residual(corrected(new), tr)["residual"]
 
     history: list[float] = []
+
+    def _converged(tr, numeric, new, table, guess_x, guess_p):
+        """Store the converged trim's inputs in the stage cache; the result."""
+        if key is not None:
+            names = [] if guess_p is None else list(guess_p)
+            cache.store(key, {
+                "correction": table, "history": np.asarray(history),
+                "guess_x": np.zeros(0) if guess_x is None else np.asarray(guess_x, float),
+                "guess_names": np.array(names, dtype=str),
+                "guess_values": np.array([guess_p[n] for n in names], dtype=float)})
+        return _result(tr, model, base, phase, numeric, new, history)
+
     # a converged trim of this model, options and guesses is kept in the model's run cache
     # (flight._stage_cache): replayed, its last iteration gives the same numbers bit for bit
     cache = stage_cache(model)
@@ -300,9 +254,10 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
         say(f"{insect.name}: defect correction seeded by a held-body run at "
             + ", ".join(f"{k}={np.degrees(v):.2f}°" for k, v in dict(options.start).items()))
     guess_x, guess_p = x0, params
-    grew = 0
+    grew = grown = 0  # growths of the residual in a row, and in all
     memory: list = []
     points: list = []  # (table, f, r) of every iteration, tables and f scaled to §5 units
+    best = None  # (r, trim, table) of the least residual
     secant: _Secant | None = None
     for k in range(int(options.max_iter)):
         tr, numeric, new, r = iteration(correction, guess_x, guess_p, k)
@@ -311,19 +266,24 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
         say(f"{insect.name}: defect correction iteration {k + 1}: numeric trim residual "
             f"{r:.3e} ({angles})")
         if r < options.trim_tol:
-            if key is not None:
-                names = [] if guess_p is None else list(guess_p)
-                cache.store(key, {
-                    "correction": correction, "history": np.asarray(history),
-                    "guess_x": np.zeros(0) if guess_x is None else np.asarray(guess_x, float),
-                    "guess_names": np.array(names, dtype=str),
-                    "guess_values": np.array([guess_p[n] for n in names], dtype=float)})
-            return _result(tr, model, base, phase, numeric, new, history)
+            return _converged(tr, numeric, new, correction, guess_x, guess_p)
+        if best is None or r < best[0]:
+            best = (r, tr, correction)
         points.append(((correction / scale).ravel(), ((new - correction) / scale).ravel(), r))
         grew = grew + 1 if len(history) > 1 and r > history[-2] else 0
-        if secant is None and grew >= 2 and options.secant:
+        grown += bool(grew)
+        if grown >= 2 and options.fallback == "newton":
+            say(f"{insect.name}: the residual has grown twice; Newton steps with {name}'s "
+                "own Jacobian from the least residual so far")
+            _, start, table = best
+            tr, numeric, new, *inputs = newton_steps(
+                model, base, phase, tuple(start.free), dict(start.params), (start, table),
+                polish=iteration, options=options, history=history, say=say)
+            return _converged(tr, numeric, new, *inputs)
+        if secant is None and grown >= 2 and options.fallback == "secant":
             secant = _Secant(points)
-            say(f"{insect.name}: the residual grew twice; secant (Broyden) steps from now on")
+            say(f"{insect.name}: the residual has grown twice; secant (Broyden) steps from "
+                "now on")
         if secant is not None:
             step = secant.next(*points[-1])
             if step is None:
@@ -352,7 +312,7 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
 
 def _option_inputs(options: NumericOptions, base) -> dict:
     """What of ``options`` determines the trim (the executor does not)."""
-    fields = ("samples", "interpolation", "trim_tol", "max_iter", "anderson", "secant")
+    fields = ("samples", "interpolation", "trim_tol", "max_iter", "anderson", "fallback")
     out = {name: getattr(options, name) for name in fields}
     return dict(out, base=base, start=None if options.start is None else dict(options.start))
 

@@ -21,6 +21,7 @@ from ..aero import AeroModel, QuasiSteady, check_delta, delta_vector
 __all__ = ["NumericOptions"]
 
 _INTERPOLATIONS = ("bspline", "linear")
+FALLBACKS = ("newton", "secant", "none")
 
 
 @dataclass(frozen=True)
@@ -54,14 +55,17 @@ class NumericOptions:
         the dronefly), so 1e-4 leaves the angles within ~0.2°; a numeric model's own noise
         (a CFD model's cycle-convergence tolerance, divided by m*) bounds what can be reached.
     max_iter : int
-        Most defect-correction iterations (numeric evaluations).
+        Most defect-correction iterations (numeric evaluations; the runs of a Newton step's
+        Jacobian are not counted).
     anderson : int
         Memory of the Anderson acceleration of the defect correction (0: plain iteration).
-    secant : bool
-        Once the numeric trim residual grows twice in a row, continue the defect correction
-        with Broyden (secant) steps and backtracking (``flight/_defect_trim.py``);
-        ``False``: the iteration as before, which stops when the residual grows three times
-        in a row.
+    fallback : {"newton", "secant", "none"}
+        What the defect correction does once its numeric trim residual grows twice in a row
+        (the base model's Jacobian is too far from the numeric model's): ``"newton"``
+        (default) Newton steps with the numeric model's own Jacobian, measured by seven
+        one-sided runs per step (``flight/_defect_newton.py``); ``"secant"`` Broyden steps
+        seeded with the base model's Jacobian, with backtracking; ``"none"`` the plain
+        iteration, which stops when the residual grows three times in a row.
     base : AeroModel, optional
         Symbolic base model of the defect correction; default
         :class:`~periodic_flight.aero.QuasiSteady` with its default coefficients.
@@ -88,9 +92,9 @@ class NumericOptions:
     executor: object = None
     interpolation: str = "bspline"
     trim_tol: float = 1e-4
-    max_iter: int = 15
+    max_iter: int = 25
     anderson: int = 3
-    secant: bool = True
+    fallback: str = "newton"
     base: AeroModel | None = None
     start: Mapping | None = None
 
@@ -112,6 +116,8 @@ class NumericOptions:
                              "trim_tol > 0 and max_iter >= 1")
         if int(self.anderson) != self.anderson or self.anderson < 0:
             raise ValueError(f"anderson={self.anderson!r}: use a memory of 0 or more steps")
+        if self.fallback not in FALLBACKS:
+            raise ValueError(f"fallback={self.fallback!r}; use one of {FALLBACKS}")
         if self.base is not None and not (isinstance(self.base, AeroModel)
                                           and self.base.symbolic):
             raise ValueError(f"base={self.base!r}: a symbolic AeroModel is needed (e.g. "

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..._errors import UserInputError
 from ...aero import AeroModel, WingMotion
 from .._adapter._cache import RunCache
 from .._adapter._section import periodic_samples, plot_loads
@@ -130,10 +131,22 @@ class VortexLattice(AeroModel):
         momentum-theory inflow of the wings' mean force (``docs/vortex-lattice.rst``, *Wake*).
     wake_cycles : float
         Wingbeats of wake kept in all (older rows are dropped).
+    penetration : {"none", "remove", "push"}
+        What happens to a wake vertex whose path crosses its own wing's plate (the wing
+        meeting its own wake at the stroke reversals): it passes through (``"none"``), the
+        rings at it lose their circulation (``"remove"``), or it is put back on its side
+        (``"push"``) (:class:`~periodic_flight.cfd.vlm.VLMProblem`).
     cycle_tol : float
         Periodic when the cycle-to-cycle change of the loads is below this.
     max_cycles : int
-        Wingbeats after which a run that has not become periodic raises.
+        Wingbeats after which a run from rest that has not become periodic raises.
+    restart_cycles : int
+        Wingbeats after which a run continued from a periodic flow (the runs of
+        :meth:`loads_many`, to a change below :data:`RESTART_TOL`) that has not become
+        periodic raises. Such a run's change falls by a factor of about 3 a wingbeat (the
+        hawkmoth's kinematic-parameter runs: 4·10⁻⁴, 1.1·10⁻⁴, 4.5·10⁻⁵ at wingbeats 6–8), so
+        it can need more wingbeats than ``max_cycles`` to reach 10⁻⁵; each costs a fraction of
+        a run from rest.
     cache : path-like, "default" or None
         Run cache directory (as :class:`periodic_flight.cfd.SectionCFD`); the flight
         pipeline keeps its results from these runs there too (``cache_dir``).
@@ -157,8 +170,10 @@ class VortexLattice(AeroModel):
     critical_lesp: float | None = None
     near_wake_cycles: float = 0.25
     wake_cycles: float = 3.0
+    penetration: str = "none"
     cycle_tol: float = 1e-3
     max_cycles: int = 8
+    restart_cycles: int = 16
     cache: object = _DEFAULT
     progress: bool = False
 
@@ -168,20 +183,25 @@ class VortexLattice(AeroModel):
         for name in ("n_chord", "n_span"):
             v = getattr(self, name)
             if int(v) != v or v < 2:
-                raise ValueError(f"{name}={v!r}: a vortex lattice needs at least 2 panels in "
+                raise UserInputError(f"{name}={v!r}: a vortex lattice needs at least 2 panels in "
                                  "each direction")
         if int(self.steps_per_cycle) != self.steps_per_cycle or self.steps_per_cycle < 8:
-            raise ValueError(f"steps_per_cycle={self.steps_per_cycle!r}: use >= 8 steps")
+            raise UserInputError(f"steps_per_cycle={self.steps_per_cycle!r}: use >= 8 steps")
         if not self.core > 0:
-            raise ValueError(f"core={self.core!r}: a positive fraction of the mean chord")
+            raise UserInputError(f"core={self.core!r}: a positive fraction of the mean chord")
         if not 0 < self.near_wake_cycles <= self.wake_cycles:
-            raise ValueError(f"near_wake_cycles={self.near_wake_cycles!r} and wake_cycles="
+            raise UserInputError(f"near_wake_cycles={self.near_wake_cycles!r} and wake_cycles="
                              f"{self.wake_cycles!r}: need 0 < near_wake_cycles <= "
                              "wake_cycles")
+        if self.penetration not in ("none", "remove", "push"):
+            raise UserInputError(f"penetration={self.penetration!r}; use 'none', 'remove' or "
+                                 "'push'")
         if self.critical_lesp is not None and not self.leading_edge:
-            raise ValueError(f"critical_lesp={self.critical_lesp!r} needs leading_edge=True")
-        if not self.cycle_tol > 0 or self.max_cycles < 2:
-            raise ValueError("cycle_tol must be > 0 and max_cycles >= 2")
+            raise UserInputError(f"critical_lesp={self.critical_lesp!r} needs leading_edge=True")
+        if not self.cycle_tol > 0 or self.max_cycles < 2 or self.restart_cycles < 1:
+            raise UserInputError(f"cycle_tol={self.cycle_tol!r}, max_cycles={self.max_cycles!r}, "
+                             f"restart_cycles={self.restart_cycles!r}: need cycle_tol > 0, "
+                             "max_cycles >= 2 and restart_cycles >= 1")
 
     def loads(self, wing: WingMotion, t, x, xdot=None):
         """Not available: the vortex lattice has no symbolic path (use loads_numeric)."""
@@ -214,7 +234,8 @@ class VortexLattice(AeroModel):
                           critical_lesp=self.critical_lesp, symmetric=True,
                           max_wake_rows=max(1, round(self.wake_cycles * n)),
                           free_wake_rows=max(1, round(self.near_wake_cycles * n)),
-                          disk_area=self.disk_area(wing), averaging_time=wing.period)
+                          disk_area=self.disk_area(wing), averaging_time=wing.period,
+                          penetration=self.penetration)
 
     def wing_samples(self, wing: WingMotion) -> tuple[np.ndarray, np.ndarray]:
         """Body ← wing rotation (n, 3, 3) and relative angular velocity (n, 3) at phases k/n."""
@@ -323,7 +344,8 @@ class VortexLattice(AeroModel):
         """
         calls = list(calls)
         runs = [self.lattice_run(*call[:3]) for call in calls]
-        out = run_batch(runs, cycles=self.max_cycles, cycle_tol=self.cycle_tol,
+        out = run_batch(runs, cycles=self.max_cycles, restart_cycles=self.restart_cycles,
+                        cycle_tol=self.cycle_tol,
                         restart_tol=RESTART_TOL, cache_dir=self.cache_dir, executor=executor,
                         progress=self.progress)
         n = self.steps_per_cycle

@@ -101,18 +101,21 @@ def checked_periodic(out: dict, cycle_tol: float, period: float) -> dict:
 
 
 def run_batch(runs, *, cycles: int, cycle_tol: float, restart_tol: float, cache_dir,
-              executor=None, progress: bool = False) -> list[dict]:
+              restart_cycles: int | None = None, executor=None,
+              progress: bool = False) -> list[dict]:
     """The periodic last cycles of several runs (module docstring).
 
     Parameters
     ----------
     runs : sequence of LatticeRun
     cycles : int
-        Most wingbeats of the run from rest, and of each restarted run.
+        Most wingbeats of the run from rest.
     cycle_tol : float
         Change below which the run from rest is periodic.
     restart_tol : float
         Change below which a restarted run is periodic (tighter: its loads are differenced).
+    restart_cycles : int, optional
+        Most wingbeats of each restarted run (default ``cycles``).
     cache_dir : path-like or None
         Run cache directory.
     executor : optional
@@ -137,7 +140,8 @@ def run_batch(runs, *, cycles: int, cycle_tol: float, restart_tol: float, cache_
     groups: dict[str, list[int]] = {}
     for k, run in enumerate(runs):
         groups.setdefault(run.group(), []).append(k)
-    settings = {"cycles": cycles, "cycle_tol": restart_tol, "cache_dir": cache_dir}
+    settings = {"cycles": cycles if restart_cycles is None else int(restart_cycles),
+                "cycle_tol": restart_tol, "cache_dir": cache_dir}
     results: list = [None] * len(runs)
     bar = _progress_bar(progress and len(runs) > 1, len(runs), 0, "vortex-lattice runs")
     pool = None

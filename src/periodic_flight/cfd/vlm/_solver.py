@@ -132,7 +132,7 @@ class VLMProblem:
     disk_area: float | None = None
     averaging_time: float = 1.0
     convection: str = "ab2"
-    penetration: str = "remove"
+    penetration: str = "none"
     shed_fraction: float = 0.25
     tangency_core: float | None = None
     blowup: float = 50.0

@@ -268,7 +268,7 @@ def test_secant_steps_converge_where_the_plain_defect_correction_diverges(no_add
 def test_newton_steps_converge_where_the_plain_defect_correction_diverges_fast(no_added_mass):
     # base = 0.25 × the numeric model: the plain rate 1 - 1/0.25 = -3 (the residual triples
     # per iteration); after two growths, Newton steps with the numeric model's own Jacobian
-    # (7 one-sided runs) start from the least residual and converge to the direct trim
+    # (its ±Δ derivatives, 7 one-sided runs) start from the least residual and converge
     qs, direct, model = no_added_mass
     start = {n: direct.params[n] for n in direct.free}
     h = trim_numeric(model, trim_tol=1e-6, base=_Scaled(qs, 0.25), start=start)
@@ -286,6 +286,30 @@ def test_newton_steps_raise_with_their_history_when_the_budget_ends(no_added_mas
     with pytest.raises(TrimError, match="Newton steps") as info:
         trim_numeric(model, trim_tol=1e-12, max_iter=5, base=_Scaled(qs, 0.25), start=start)
     assert len(info.value.residuals) == 5
+
+
+def test_a_trim_by_newton_steps_is_replayed_from_the_cache(insect, no_added_mass, tmp_path):
+    # the stored inputs are those of the polishing trim: one symbolic trim and one numeric
+    # evaluation give the same numbers bit for bit; the steps' differences are in the key
+    from periodic_flight.flight._defect_trim import _option_inputs
+
+    qs, direct, _ = no_added_mass
+    options = {"trim_tol": 1e-6, "base": _Scaled(qs, 0.25),
+               "start": {n: direct.params[n] for n in direct.free}}
+    aero = _Cached(qs, tmp_path)
+    first = trim_numeric(FlightModel(insect, aero), **options)
+    assert aero.calls > first.iterations  # the Jacobians' runs are not iterations
+    again = _Cached(qs, tmp_path)
+    second = trim_numeric(FlightModel(insect, again), **options)
+    assert again.calls == 1
+    assert second.residual_history == pytest.approx(first.residual_history, rel=0, abs=0)
+    assert second.x0 == pytest.approx(first.x0, rel=0, abs=0)
+    for name in first.free:
+        assert second.params[name] == first.params[name]
+    base = options["base"]
+    for field in ({"delta": 0.02}, {"parameter_step": 0.02}):
+        assert (_option_inputs(NumericOptions(**field), base)
+                != _option_inputs(NumericOptions(), base)), field
 
 
 def test_unknown_fallback_is_refused():

@@ -20,11 +20,13 @@ class CorrectedAero(AeroModel):
     base : AeroModel
         Symbolic model (its loads, derivatives and added mass are kept).
     correction : Tabulated
-        ΔL(t) (its derivatives are zero: the correction does not depend on the state).
+        ΔL(t) + D(t)(x − x_ref(t)): zero derivatives D in the defect correction's iterations
+        (the correction does not depend on the state); the numeric model's minus the base
+        model's in its Newton steps.
 
     Notes
     -----
-    ``L(t, x, ẋ) = L_base(t, x, ẋ) + ΔL(t)``; along the orbit x_k on which ΔL = L_numeric −
+    ``L(t, x, ẋ) = L_base(t, x, ẋ) + ΔL(t)`` (D = 0); along the orbit x_k on which ΔL = L_numeric −
     L_base was sampled, L equals the numeric loads at the samples (the model that the defect
     correction re-trims).
     """

@@ -34,9 +34,10 @@ The 7-dimensional root problem
         J_ij = (ρ_i(z + h_j e_j) − ρ_i(z)) / h_j,   z ← z − λ J⁻¹ ρ(z),
 
     with one-sided differences (h = ``NumericOptions.delta`` for u, w, q and
-    ``parameter_step`` for θ and the kinematic parameters): seven numeric runs in one
-    ``loads_many`` call (the vortex lattice restarts them from the periodic flow of x_z, so
-    their differences carry no transient). λ = 1, halved while the trial does not lower r
+    ``parameter_step`` for θ and the kinematic parameters): ρ at z with the new D and seven
+    one-sided runs, eight numeric runs in one ``loads_many`` call (the vortex lattice restarts
+    them from the periodic flow of x_z, so their differences carry no transient), after the
+    six ±Δ runs of D; then at least one trial run. λ = 1, halved while the trial does not lower r
     (at most four times). A trial's orbit is integrated with the table the Jacobian was
     measured with, so that the step is Newton's for the function the Jacobian belongs to;
     the trial's own numeric run then gives the next table.
@@ -189,7 +190,7 @@ def newton_steps(model: FlightModel, base, phase, free, params, start, *,
     def jacobian(point: _Point) -> tuple[_Point, np.ndarray]:
         """The point's table with the numeric model's derivatives; ρ there and its Jacobian."""
         say(f"{insect}: derivatives of {name} along the orbit by 6 ±Δ runs; Jacobian of the "
-            f"numeric trim residual by {len(steps)} runs")
+            f"numeric trim residual by {len(steps) + 1} runs")
         table = dataclasses.replace(point.new, derivatives=derivative_difference(point))
         zs = [point.z] + [point.z + h * e for h, e in zip(steps, np.eye(len(steps)))]
         runs = evaluate(zs, table)
@@ -202,23 +203,27 @@ def newton_steps(model: FlightModel, base, phase, free, params, start, *,
         say(f"{insect}: defect correction iteration {len(history)} ({what}): numeric trim "
             f"residual {point.r:.3e} ({angles})")
 
-    def fail(why: str):
+    def fail(why: str, hint: str = "", cause: BaseException | None = None):
         shown = np.array2string(np.asarray(history), formatter={"float_kind": "{:.3g}".format})
         raise TrimError(
             f"defect correction of {name} on {base.name}: the Newton steps with {name}'s "
             f"Jacobian {why}; residual history {shown}", history,
-            f"a Newton direction that does not lower the residual even at 1/16 of its length "
-            f"means that {name}'s loads are not smooth in the unknowns at the level reached "
-            f"({min(history):.2g}): trim {name} at a finer resolution, or accept a hover to "
-            f"that level with NumericOptions.trim_tol above it (the CLI's --trim-tol; it is "
-            f"stated in the report); otherwise raise NumericOptions.max_iter or start from "
-            f"another guess (NumericOptions.start)")
+            hint or "raise NumericOptions.max_iter, or start from another guess "
+            "(NumericOptions.start)") from cause
+
+    def rough():
+        return (f"a Newton direction that does not lower the residual even at 1/16 of its "
+                f"length means that {name}'s loads are not smooth in the unknowns at the level "
+                f"reached ({min(history):.2g}): trim {name} at a finer resolution, or accept a "
+                f"hover to that level with NumericOptions.trim_tol above it (the CLI's "
+                f"--trim-tol; it is stated in the report)")
 
     def check_budget():
         if len(history) >= int(options.max_iter):
             fail(f"did not reach trim_tol={options.trim_tol:g} in {len(history)} iterations")
 
     tr, loads = start
+    check_budget()
     zero = np.zeros((n, 3, 3))
     z0 = np.concatenate([np.asarray(tr.x0, float), [tr.params[k] for k in free]])
     point = evaluate([z0], _Table(np.asarray(loads, float), np.zeros((n, 3)), zero))[0]
@@ -240,18 +245,31 @@ def newton_steps(model: FlightModel, base, phase, free, params, start, *,
             continue
         point, J = jacobian(point)
         say(f"{insect}: residual {point.r:.3e} with the new table and derivatives")
-        try:
-            dz = -np.linalg.solve(J, point.rho)
-        except np.linalg.LinAlgError:
-            fail("met a singular Jacobian (the numeric loads do not depend on the unknowns)")
-        lam = 1.0
+        # least squares: 7 equations, 4 + (free parameters) unknowns
+        dz, _, rank, _ = np.linalg.lstsq(J, -point.rho, rcond=None)
+        if rank < J.shape[1]:
+            fail(f"met a Jacobian of rank {rank} < {J.shape[1]} (the numeric trim residual "
+                 "does not depend on every unknown)",
+                 "free other kinematic parameters, or check the numeric model's loads")
+        lam, error, failures = 1.0, None, 0
         for _ in range(HALVINGS + 1):
-            trial = evaluate([point.z + lam * dz], point.table)[0]
-            record(trial, f"Newton step, λ = {lam:g}")
-            if trial.r < point.r:
-                break
+            try:
+                trial = evaluate([point.z + lam * dz], point.table)[0]
+            except Exception as exc:  # noqa: BLE001 - the trial fails: a shorter step
+                say(f"{insect}: the Newton step λ = {lam:g} failed ({exc}); halved")
+                trial, error, failures = None, exc, failures + 1
+            else:
+                record(trial, f"Newton step, λ = {lam:g}")
+                if trial.r < point.r:
+                    break
             check_budget()
             lam /= 2.0
         else:
-            fail(f"raised the residual even with the step halved to {2 * lam:g} of its length")
+            if failures == HALVINGS + 1:
+                fail(f"failed at every length down to {2 * lam:g} of the step (last: {error})",
+                     "start from another guess (NumericOptions.start), or check that the "
+                     "numeric model runs along orbits near this one", error)
+            fail(f"raised the residual even with the step halved to {2 * lam:g} of its length"
+                 + (f" ({failures} of the trials failed; last: {error})" if failures else ""),
+                 rough())
         point = trial

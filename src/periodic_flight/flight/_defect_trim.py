@@ -312,7 +312,8 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
 
 def _option_inputs(options: NumericOptions, base) -> dict:
     """What of ``options`` determines the trim (the executor does not)."""
-    fields = ("samples", "interpolation", "trim_tol", "max_iter", "anderson", "fallback")
+    fields = ("samples", "interpolation", "trim_tol", "max_iter", "anderson", "fallback",
+              "delta", "parameter_step")  # the last two: the Newton steps' differences
     out = {name: getattr(options, name) for name in fields}
     return dict(out, base=base, start=None if options.start is None else dict(options.start))
 

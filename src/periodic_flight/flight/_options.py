@@ -60,10 +60,11 @@ class NumericOptions:
     anderson : int
         Memory of the Anderson acceleration of the defect correction (0: plain iteration).
     fallback : {"newton", "secant", "none"}
-        What the defect correction does once its numeric trim residual grows twice in a row
-        (the base model's Jacobian is too far from the numeric model's): ``"newton"``
-        (default) Newton steps with the numeric model's own Jacobian, measured by seven
-        one-sided runs per step (``flight/_defect_newton.py``); ``"secant"`` Broyden steps
+        What the defect correction does once its numeric trim residual has grown twice (the
+        base model's Jacobian is too far from the numeric model's): ``"newton"`` (default)
+        Newton steps with the numeric model's own Jacobian and ±Δ derivatives (per step six
+        ±Δ runs, eight for the Jacobian and at least one trial, ``flight/_defect_newton.py``;
+        ``delta`` and ``parameter_step`` are their steps); ``"secant"`` Broyden steps
         seeded with the base model's Jacobian, with backtracking; ``"none"`` the plain
         iteration, which stops when the residual grows three times in a row.
     base : AeroModel, optional

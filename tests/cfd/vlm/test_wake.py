@@ -74,7 +74,7 @@ def test_wake_rings_crossing_the_plate_lose_their_circulation():
     # a wake vertex whose path goes through the plate (inside the planform) takes the
     # circulation of its rings away; one that passes beside the plate does not
     lat = vlm.rectangular_lattice(1.0, 0.4, n_chord=2, n_span=2)
-    problem = vlm.VLMProblem(lat, core=0.01)
+    problem = vlm.VLMProblem(lat, core=0.01, penetration="remove")
     frames = vlm.translation(np.array([0.0, 1.0]), 0.0, 0.0)
     f0 = frames.at(0)
     # wing axes: x span (0 … 1), y normal, z chord (0 … 0.4); vertices 3 rows x 2 columns

@@ -184,24 +184,25 @@ class VortexLattice(AeroModel):
             v = getattr(self, name)
             if int(v) != v or v < 2:
                 raise UserInputError(f"{name}={v!r}: a vortex lattice needs at least 2 panels in "
-                                 "each direction")
+                                     "each direction")
         if int(self.steps_per_cycle) != self.steps_per_cycle or self.steps_per_cycle < 8:
             raise UserInputError(f"steps_per_cycle={self.steps_per_cycle!r}: use >= 8 steps")
         if not self.core > 0:
             raise UserInputError(f"core={self.core!r}: a positive fraction of the mean chord")
         if not 0 < self.near_wake_cycles <= self.wake_cycles:
             raise UserInputError(f"near_wake_cycles={self.near_wake_cycles!r} and wake_cycles="
-                             f"{self.wake_cycles!r}: need 0 < near_wake_cycles <= "
-                             "wake_cycles")
+                                 f"{self.wake_cycles!r}: need 0 < near_wake_cycles <= "
+                                 "wake_cycles")
         if self.penetration not in ("none", "remove", "push"):
             raise UserInputError(f"penetration={self.penetration!r}; use 'none', 'remove' or "
                                  "'push'")
         if self.critical_lesp is not None and not self.leading_edge:
             raise UserInputError(f"critical_lesp={self.critical_lesp!r} needs leading_edge=True")
-        if not self.cycle_tol > 0 or self.max_cycles < 2 or self.restart_cycles < 1:
+        if (not self.cycle_tol > 0 or self.max_cycles < 2 or self.restart_cycles < 1
+                or int(self.restart_cycles) != self.restart_cycles):
             raise UserInputError(f"cycle_tol={self.cycle_tol!r}, max_cycles={self.max_cycles!r}, "
-                             f"restart_cycles={self.restart_cycles!r}: need cycle_tol > 0, "
-                             "max_cycles >= 2 and restart_cycles >= 1")
+                                 f"restart_cycles={self.restart_cycles!r}: need cycle_tol > 0, "
+                                 "max_cycles >= 2 and restart_cycles >= 1")
 
     def loads(self, wing: WingMotion, t, x, xdot=None):
         """Not available: the vortex lattice has no symbolic path (use loads_numeric)."""

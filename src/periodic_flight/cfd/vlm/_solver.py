@@ -10,8 +10,9 @@ shed from the trailing edge and, with leading-edge separation, from the leading 
    wings' rings, the viscous r_c(age) for the wake's); the older rows (the far wake) descend
    rigidly with the actuator disk's inflow of the wings' mean force (:func:`inflow`,
    :func:`far_wake_velocity`);
-2. where a vertex's path crosses its own wing's plate (the wing meeting its own wake), the
-   rings at that vertex lose their circulation (``penetration="remove"``);
+2. where a vertex's path crosses its own wing's plate (the wing meeting its own wake), it
+   passes through (``penetration="none"``, the default), or the rings at that vertex lose
+   their circulation (``"remove"``), or it is put back on its side (``"push"``);
 3. the wings move to t_{k+1}; each shedding edge gets a new vertex row, so that a new ring
    row spans the edge and the old edge row, which is placed ``shed_fraction`` f = ¼ of the
    way from the new edge to where the flow took it (:mod:`._sheets`: the shed vorticity at

@@ -87,6 +87,23 @@ def test_analyze_numeric_options_are_checked_before_any_run(args, flag, capsys):
     assert err.startswith(f"error: {flag}") and "Traceback" not in err, err
 
 
+def test_analyze_passes_the_numeric_options_on(tmp_path, monkeypatch):
+    # --vlm-steps reaches the lattice, --trim-tol the defect correction's options
+    from periodic_flight import UserInputError
+    from periodic_flight.flight import _analyze
+
+    seen = {}
+
+    def capture(insect, **kwargs):
+        seen.update(kwargs)
+        raise UserInputError("stopped by the test")  # before any work
+
+    monkeypatch.setattr(_analyze, "analyze", capture)
+    assert main(["analyze", "dronefly", "--aero", "vortex-lattice", "--vlm-steps", "80",
+                 "--trim-tol", "1e-3", "--quiet", "--out", str(tmp_path / "o")]) == 2
+    assert seen["aero"].steps_per_cycle == 80 and seen["options"].trim_tol == 1e-3
+
+
 def _dronefly_text():
     src = resources.files("periodic_flight.flight").joinpath("data", "insects", "dronefly.toml")
     return src.read_text(encoding="utf-8")

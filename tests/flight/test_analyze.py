@@ -249,6 +249,21 @@ def test_hover_from_an_earlier_run(analysis, dronefly_model, tmp_path):
     (tmp_path / "cut.json").write_text(json.dumps(data), encoding="utf-8")
     with pytest.raises(ValueError, match="malformed hover record"):
         analyze(dronefly_model, hover=tmp_path / "cut.json")
+    # damaged values: the user's error (UserInputError), checked before any solve
+    from periodic_flight import UserInputError
+
+    good = json.loads(paths["summary.json"].read_text(encoding="utf-8"))["hover_record"]
+    damaged = {"free": ["bogus", "alpha_u", "phi_bar"], "x0": [0.0, 0.0],
+               "params_rad": {"alpha_d": "abc"}}
+    damaged = [dict(good, **{k: v}) for k, v in damaged.items()]
+    damaged += [dict(good, free="alpha_d"), dict(good, x0=[None] * 4),
+                dict(good, free=["alpha_d"] * 3), dict(good, free=[]),
+                dict(good, params_rad=dict(good["params_rad"], beta=0.1))]
+    for k, rec in enumerate(damaged):
+        (tmp_path / f"d{k}.json").write_text(json.dumps({"hover_record": rec}),
+                                             encoding="utf-8")
+        with pytest.raises(UserInputError, match="malformed hover record"):
+            analyze(dronefly_model, hover=tmp_path / f"d{k}.json")
 
 
 def test_truncation_warning_is_surfaced(analysis):

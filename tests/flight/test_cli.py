@@ -203,6 +203,8 @@ def test_a_wingbeat_too_slow_for_the_body_ends_within_the_limit(tmp_path, capsys
     (["--workers", "0"], ["--workers 0", "use 1 or more"]),
     (["--aero", "quasi-stedy"], ["aero='quasi-stedy'", "use one of"]),
     (["--vary", "wing.mass=1x:2x:0"], ["NUM=0", "at least 1"]),
+    (["--vary", "air.kinematic_viscosity=0:2e-5:3"], ["kinematic_viscosity = 0", "> 0"]),
+    (["--vary", "kinematics.reynolds_number=0x:1x:2"], ["reynolds_number = 0", "> 0"]),
 ])
 def test_a_users_mistake_is_one_line_naming_the_field_and_the_fix(extra, words, tmp_path,
                                                                    capsys, monkeypatch):

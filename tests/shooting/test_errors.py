@@ -386,7 +386,8 @@ def test_reason_default_validation_pickle_and_copy():
 
     plain = ShootingError("plain")
     assert plain.reason == ShootingError.FAILED == "failed" and not plain.timed_out
-    assert set(ShootingError.REASONS) >= set(FAILING_SOLVES) | {"fold", "corrector_failed"}
+    assert set(ShootingError.REASONS) == (set(FAILING_SOLVES)
+                                          | {"fold", "corrector_failed", "failed"})
     with pytest.raises(ValueError, match="reason: expected one of"):
         ShootingError("x", reason="no_such_reason")
     with pytest.raises(ShootingError) as info:

@@ -139,7 +139,18 @@ def load_hover(path, model: FlightModel):
 
 def _parse(rec: dict):
     """Free parameters, kinematic parameters, x(0) and NearestChange of a trim record."""
-    free, params, x0 = tuple(rec["free"]), dict(rec["params_rad"]), list(rec["x0"])
+    free, params, x0 = rec["free"], dict(rec["params_rad"]), rec["x0"]
+    if (not isinstance(free, list) or len(free) != 3 or len(set(free)) != 3
+            or not set(free) <= set(KINEMATIC_PARAMETERS)):
+        raise ValueError(f"free={free!r}: expected 3 different names of {KINEMATIC_PARAMETERS}")
+    if not set(params) <= set(KINEMATIC_PARAMETERS) or not set(free) <= set(params):
+        raise ValueError(f"params_rad: keys {sorted(params)}, expected the free parameters "
+                         f"among {KINEMATIC_PARAMETERS}")
+    params = {k: _finite(v, f"params_rad[{k!r}]") for k, v in params.items()}
+    if not isinstance(x0, list) or len(x0) != 4:
+        raise ValueError(f"x0={x0!r}: expected 4 numbers (u, w, q, θ)")
+    x0 = [_finite(v, "x0") for v in x0]
+    free = tuple(free)
     n = rec.get("nearest")
     nearest = None if n is None else NearestChange(
         n["vary"], n["original"], n["value"], n["change"], n["fold_change"],
@@ -148,6 +159,12 @@ def _parse(rec: dict):
                                                  n["value"], rel_tol=1e-12):
         raise ValueError("nearest value differs from its kinematic parameter")
     return free, params, x0, nearest
+
+
+def _finite(value, what: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"{what}: {value!r} is not a finite number")
+    return float(value)
 
 
 def solve_record(model: FlightModel, rec: dict):

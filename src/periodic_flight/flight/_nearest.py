@@ -141,7 +141,8 @@ def _nearest_after(model, exc, *, vary, free, fixed, x0, params, integrator, tol
                         f"{default_bounds([vary])[vary]} rad found to give a hover ({err})", (),
                         "free other parameters, vary another datum, or give x0/params",
                         max_weight_fraction=lam,
-                        reason=ShootingError.FAILED) from err
+                        reason=(err.reason if isinstance(err, ShootingError)
+                                else ShootingError.FAILED)) from err
     fold = value_opt / v0 - 1.0
     change = fold * (1.0 + margin) if fold != 0 else 0.0
     if abs(change) < margin * 1e-3:

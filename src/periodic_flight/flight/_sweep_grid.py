@@ -221,6 +221,10 @@ def _set(insect: Insect, ax: Axis, value: float) -> Insect:
 
 def _follow_reynolds(ins: Insect, varied: set) -> Insect:
     U, c = ins.reference_velocity, ins.wing.mean_chord
+    for path, value in (("kinematics.reynolds_number", ins.kinematics.reynolds_number),
+                        ("air.kinematic_viscosity", ins.air.kinematic_viscosity)):
+        if not value > 0:  # the other follows from it by division
+            raise InsectDataError(f"{path} = {value:g}: must be > 0")
     if "kinematics.reynolds_number" in varied:
         air = dataclasses.replace(ins.air, kinematic_viscosity=c * U / ins.kinematics.
                                   reynolds_number)

@@ -215,6 +215,9 @@ def continue_periodic_orbit(problem, param, values, *, guess=None, throw=True,
                         "sign (a Floquet multiplier crosses +1), so the branch turns back; "
                         "the orbit found beyond lies on another branch", ShootingError.FOLD)
             except ShootingError as err:
+                if err.timed_out:  # out of time: a shorter step would not help
+                    return stop(f"continuation in {param} stopped at {param}={lam:.6g}: "
+                                f"{err.message}", err.reason, err.residuals)
                 failure, orbit = err.message, None
             if failure is None:
                 prev, lam, z, last = (lam, z), trial, z_new, orbit

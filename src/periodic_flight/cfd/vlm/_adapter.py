@@ -143,10 +143,10 @@ class VortexLattice(AeroModel):
     restart_cycles : int
         Wingbeats after which a run continued from a periodic flow (the runs of
         :meth:`loads_many`, to a change below :data:`RESTART_TOL`) that has not become
-        periodic raises. Such a run's change falls by a factor of about 3 a wingbeat (the
-        hawkmoth's kinematic-parameter runs: 4·10⁻⁴, 1.1·10⁻⁴, 4.5·10⁻⁵ at wingbeats 6–8), so
-        it can need more wingbeats than ``max_cycles`` to reach 10⁻⁵; each costs a fraction of
-        a run from rest.
+        periodic raises. Such a run's change can fall by only a factor of about 3 a wingbeat
+        (one of the runs that differentiate the hawkmoth's trim residual: 4·10⁻⁴, 1.1·10⁻⁴,
+        4.5·10⁻⁵ at wingbeats 6–8; at 160 steps a wingbeat one fell by 0.67 a wingbeat), so it
+        can need more wingbeats than ``max_cycles`` to reach 10⁻⁵.
     cache : path-like, "default" or None
         Run cache directory (as :class:`periodic_flight.cfd.SectionCFD`); the flight
         pipeline keeps its results from these runs there too (``cache_dir``).

@@ -274,9 +274,8 @@ def test_newton_steps_converge_where_the_plain_defect_correction_diverges_fast(n
     h = trim_numeric(model, trim_tol=1e-6, base=_Scaled(qs, 0.25), start=start)
     r = np.asarray(h.residual_history)
     assert np.all(np.diff(r[:3]) > 0)  # the two growths that start the Newton steps
-    assert r[3] == pytest.approx(r[0], rel=1e-3)  # the Newton start: the least residual
-    assert r[4] < 0.1 * r[3]  # the first Newton step gains more than a digit
-    assert h.residual < 1e-6 and h.iterations <= 9
+    assert r[3] < 0.1 * r[0]  # the first step, from the least residual, gains a digit
+    assert h.residual < 1e-6 and h.iterations <= 8
     _assert_same_hover(h, direct)
 
 

@@ -69,7 +69,7 @@ from ..aero import check_loads, delta_vector
 from ._corrected import CorrectedAero
 from ._eom import FlightModel
 from ._options import NumericOptions
-from ._runs import run_many
+from ._runs import orbit_samples, run_many
 from ._shoot import shoot
 from ._trim_result import TrimError
 
@@ -98,7 +98,6 @@ class _Point:
     table: _Table
     x: np.ndarray
     xdot: np.ndarray
-    numeric: np.ndarray
     new: _Table
     rho: np.ndarray
     r: float
@@ -121,7 +120,8 @@ def newton_steps(model: FlightModel, base, phase, free, params, start, *,
     params : mapping
         All kinematic parameters (rad); the fixed ones are kept.
     start : tuple
-        ``(trim, table)``: a trim of ``base + table`` ((n, 3), SI) to start from.
+        ``(trim, new)``: a trim of the corrected base model to start from (one that the
+        defect correction measured) and the new table (n, 3) of its numeric run (SI).
     polish : callable
         ``polish(table, x0, params, k) -> (trim, numeric, new, r)``: the defect correction's
         iteration (trim of ``base + table`` from the guess, numeric run on its orbit).
@@ -174,10 +174,20 @@ def newton_steps(model: FlightModel, base, phase, free, params, start, *,
             loads = numeric - check_loads(base.loads_numeric(*call), n, base.name)
             new = _Table(loads, call[2][:, :3], table.derivatives)
             res = shoot(corrected(new), free, params, z[:4], z[4:])
-            out.append(_Point(np.asarray(z, float), table, call[2], call[3], numeric, new,
+            out.append(_Point(np.asarray(z, float), table, call[2], call[3], new,
                               np.concatenate([res["periodicity"], res["means"]]),
                               res["residual"]))
         return out
+
+    def measured(tr, new) -> _Point:
+        """The point of a trim the defect correction ran the numeric model on (no new run)."""
+        _, x, xdot = orbit_samples(model, tr, phase)
+        z = np.concatenate([np.asarray(tr.x0, float), [tr.params[k] for k in free]])
+        table = _Table(np.asarray(new, float), x[:, :3], np.zeros((n, 3, 3)))
+        res = shoot(corrected(table), free, params, z[:4], z[4:])
+        # (its orbit came from the trim, not from a table: ``table`` is the new one, unused)
+        return _Point(z, table, x, xdot, table,
+                      np.concatenate([res["periodicity"], res["means"]]), res["residual"])
 
     def derivative_difference(point: _Point) -> np.ndarray:
         """D_num − D_base (n, 3, 3) along the point's orbit, by ±Δ runs of both models."""
@@ -222,12 +232,8 @@ def newton_steps(model: FlightModel, base, phase, free, params, start, *,
         if len(history) >= int(options.max_iter):
             fail(f"did not reach trim_tol={options.trim_tol:g} in {len(history)} iterations")
 
-    tr, loads = start
-    check_budget()
-    zero = np.zeros((n, 3, 3))
-    z0 = np.concatenate([np.asarray(tr.x0, float), [tr.params[k] for k in free]])
-    point = evaluate([z0], _Table(np.asarray(loads, float), np.zeros((n, 3)), zero))[0]
-    record(point, "Newton start")
+    point = measured(*start)
+    say(f"{insect}: Newton steps from the iteration of residual {point.r:.3e}")
     while True:
         check_budget()
         if point.r < POLISH * options.trim_tol:
@@ -238,10 +244,7 @@ def newton_steps(model: FlightModel, base, phase, free, params, start, *,
                 f"base model): numeric trim residual {r:.3e}")
             if r < options.trim_tol:
                 return tr, numeric, loads, point.new.loads, point.z[:4], guess
-            check_budget()
-            z = np.concatenate([np.asarray(tr.x0, float), [tr.params[k] for k in free]])
-            point = evaluate([z], _Table(point.new.loads, np.zeros((n, 3)), zero))[0]
-            record(point, "from the trim")
+            point = measured(tr, loads)
             continue
         point, J = jacobian(point)
         say(f"{insect}: residual {point.r:.3e} with the new table and derivatives")

@@ -257,7 +257,7 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
     grew = grown = 0  # growths of the residual in a row, and in all
     memory: list = []
     points: list = []  # (table, f, r) of every iteration, tables and f scaled to §5 units
-    best = None  # (r, trim, table) of the least residual
+    best = None  # (r, trim, new table) of the least residual
     secant: _Secant | None = None
     for k in range(int(options.max_iter)):
         tr, numeric, new, r = iteration(correction, guess_x, guess_p, k)
@@ -268,16 +268,16 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
         if r < options.trim_tol:
             return _converged(tr, numeric, new, correction, guess_x, guess_p)
         if best is None or r < best[0]:
-            best = (r, tr, correction)
+            best = (r, tr, new)
         points.append(((correction / scale).ravel(), ((new - correction) / scale).ravel(), r))
         grew = grew + 1 if len(history) > 1 and r > history[-2] else 0
         grown += bool(grew)
         if grown >= 2 and options.fallback == "newton":
             say(f"{insect.name}: the residual has grown twice; Newton steps with {name}'s "
                 "own Jacobian from the least residual so far")
-            _, start, table = best
+            _, start, start_new = best
             tr, numeric, new, *inputs = newton_steps(
-                model, base, phase, tuple(start.free), dict(start.params), (start, table),
+                model, base, phase, tuple(start.free), dict(start.params), (start, start_new),
                 polish=iteration, options=options, history=history, say=say)
             return _converged(tr, numeric, new, *inputs)
         if secant is None and grown >= 2 and options.fallback == "secant":

@@ -54,8 +54,7 @@ def user_errors() -> tuple:
         ``--vary``/``--log``/``--hold``, output folders, model names and settings; its
         subclasses ``InsectDataError`` and ``TabulatedDataError``), the errors of a path the
         user named that cannot be read or written (``FileNotFoundError``,
-        ``PermissionError``, ``IsADirectoryError``, ``NotADirectoryError``,
-        ``FileExistsError``: e.g. ``cfd validate --out`` naming a file), and the
+        ``PermissionError``, ``IsADirectoryError``, ``NotADirectoryError``), and the
         diagnosed failures of the solvers on the user's problem (``ShootingError`` and its
         ``TrimError``: no hover, a time limit; ``CFDError``: a flow that does not become
         periodic; ``TransitionError``). A bare ``ValueError`` is not among them: it is a bug.
@@ -66,7 +65,7 @@ def user_errors() -> tuple:
     from .shooting import ShootingError
 
     return (UserInputError, FileNotFoundError, PermissionError, IsADirectoryError,
-            NotADirectoryError, FileExistsError, ShootingError, CFDError, TransitionError)
+            NotADirectoryError, ShootingError, CFDError, TransitionError)
 
 
 #: The line after the traceback of an error that is not the user's.

@@ -21,6 +21,9 @@ def _validate(args: argparse.Namespace) -> int:
 
     figure = None
     if args.out is not None:
+        from .._staging import check_output_folder
+
+        check_output_folder(args.out, what="--out")  # a file there: the user's error, now
         os.makedirs(args.out, exist_ok=True)
         figure = args.out if args.case == "all" else os.path.join(args.out, f"{args.case}.png")
     result = validate(args.case, json=args.json, figure=figure)

@@ -60,7 +60,6 @@ from ._runs import parameter_calls, run_many
 
 __all__ = ["AveragedDerivatives", "averaged_derivatives", "averaged_model"]
 
-_INPUTS = DEFAULT_INPUTS
 
 
 @dataclass(frozen=True, repr=False, eq=False)
@@ -155,7 +154,7 @@ class AveragedDerivatives:
                 f"imbalance/weight (X, Z, M)=({rel}))")
 
 
-def averaged_derivatives(model: FlightModel, trim, *, inputs=_INPUTS,
+def averaged_derivatives(model: FlightModel, trim, *, inputs=DEFAULT_INPUTS,
                          options: NumericOptions | None = None) -> AveragedDerivatives:
     r"""Cycle-mean aerodynamic derivatives with the body held at the fixed point (§11).
 
@@ -262,7 +261,7 @@ def _fixed_point_parts(model: FlightModel, cols: tuple):
     return cached(model, ("parts", cols), build)
 
 
-def averaged_model(model: FlightModel, trim, *, inputs=_INPUTS,
+def averaged_model(model: FlightModel, trim, *, inputs=DEFAULT_INPUTS,
                    options: NumericOptions | None = None,
                    name: str | None = None) -> control.StateSpace:
     r"""The classic averaged LTI model of §11 (body at the fixed point, no wing inertia).

@@ -204,7 +204,7 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
                 "start from another guess (x0, params), use a base model closer to the "
                 "numeric one, or check that the numeric model can carry the weight",
                 max_weight_fraction=exc.max_weight_fraction,
-                last_guess=exc.last_guess) from exc
+                last_guess=exc.last_guess, reason=exc.reason) from exc
         t, x, xdot = orbit_samples(model, tr, phase)
         wing = model.wing_motion(dict(tr.params))
         # through loads_many, as the ±Δ table's orbit run: a model with flow memory converges

@@ -30,7 +30,6 @@ from ._trim_result import NearestChange, TrimResult
 
 __all__ = ["REPLACEMENTS", "trim"]
 
-_INPUTS = DEFAULT_INPUTS
 
 #: Deprecated name → (the object, what replaces it).
 REPLACEMENTS = {}
@@ -99,7 +98,7 @@ def trim_numeric(model, *, base=None, tol: float = 1e-4, max_iter: int = 15, sam
 
 
 @_deprecated("linearize(model, trim, options=NumericOptions(...))")
-def linearize_numeric(model, trim, *, inputs=_INPUTS, delta=0.01, parameter_step=0.01,
+def linearize_numeric(model, trim, *, inputs=DEFAULT_INPUTS, delta=0.01, parameter_step=0.01,
                       samples: int = 256, tabulated=None, executor=None, name=None):
     """Deprecated: :func:`linearize` of a numeric model (``tabulated`` is recomputed)."""
     options = _options(delta=delta, parameter_step=parameter_step, samples=samples,
@@ -109,7 +108,7 @@ def linearize_numeric(model, trim, *, inputs=_INPUTS, delta=0.01, parameter_step
 
 
 @_deprecated("averaged_derivatives(model, trim, options=NumericOptions(...))")
-def averaged_derivatives_numeric(model, trim, *, inputs=_INPUTS, delta=0.01,
+def averaged_derivatives_numeric(model, trim, *, inputs=DEFAULT_INPUTS, delta=0.01,
                                  parameter_step: float = 0.01, nodes: int = 16, executor=None):
     """Deprecated: :func:`averaged_derivatives` of a numeric model."""
     options = _options(delta=delta, parameter_step=parameter_step, nodes=nodes,
@@ -118,7 +117,7 @@ def averaged_derivatives_numeric(model, trim, *, inputs=_INPUTS, delta=0.01,
 
 
 @_deprecated("averaged_model(model, trim, options=NumericOptions(...))")
-def averaged_model_numeric(model, trim, *, inputs=_INPUTS, delta=0.01,
+def averaged_model_numeric(model, trim, *, inputs=DEFAULT_INPUTS, delta=0.01,
                            parameter_step: float = 0.01, nodes: int = 16, executor=None,
                            name=None):
     """Deprecated: :func:`averaged_model` of a numeric model."""

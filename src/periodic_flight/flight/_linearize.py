@@ -65,10 +65,9 @@ from ._runs import orbit_samples, parameter_derivatives, tabulated_model
 __all__ = ["INPUT_NAMES", "linearize"]
 
 _METHODS = ("ad", "central")
-_INPUTS = DEFAULT_INPUTS
 
 
-def linearize(model: FlightModel, trim, *, inputs=_INPUTS, method: str | None = None,
+def linearize(model: FlightModel, trim, *, inputs=DEFAULT_INPUTS, method: str | None = None,
               options: NumericOptions | None = None, jit: bool = False,
               name: str | None = None, delta=None) -> LTPSystem:
     r"""Linear time-periodic model of small deviations from the hover orbit.

@@ -43,7 +43,6 @@ from ._functions import (
 
 __all__ = ["FlightSystem", "nonlinear_system"]
 
-_INPUTS = DEFAULT_INPUTS
 
 
 def _deviation(model: FlightModel, cols: tuple, jit: bool) -> ca.Function:
@@ -217,7 +216,7 @@ class FlightSystem(control.NonlinearIOSystem):
                                   remove_useless_states=False, **names)
 
 
-def nonlinear_system(model: FlightModel, trim, *, inputs=_INPUTS, jit: bool = False,
+def nonlinear_system(model: FlightModel, trim, *, inputs=DEFAULT_INPUTS, jit: bool = False,
                      name: str | None = None) -> FlightSystem:
     r"""The nonlinear flight about the hover as a python-control system (time-periodic).
 

@@ -7,6 +7,7 @@ from collections.abc import Mapping
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..shooting import ShootingError
 from ._eom import FlightModel
 from ._hover import hover_problem
 from ._trim_result import TrimError
@@ -55,7 +56,8 @@ def shoot(model: FlightModel, free, params: Mapping, x0, p, *, phase=None,
     sol = solve_ivp(rhs, (0.0, 1.0), np.concatenate([x0, np.zeros(3)]), method="DOP853",
                     rtol=rtol, atol=1e-3 * rtol, dense_output=phase is not None)
     if not sol.success:
-        raise TrimError(f"integration of the orbit with {model.aero!r} failed: {sol.message}")
+        raise TrimError(f"integration of the orbit with {model.aero!r} failed: {sol.message}",
+                        reason=ShootingError.INTEGRATION_FAILED)
     end = sol.y[:, -1]
     per, means = end[:4] - x0, end[4:]
     out = {"periodicity": per, "means": means,

@@ -103,6 +103,8 @@ class ShootingError(RuntimeError):
     FAILED = "failed"
 
     #: Every value ``reason`` can take.
+    #: The reasons of a wall-clock limit (:attr:`timed_out`).
+    TIME_REASONS = (TIME_LIMIT, EVAL_TIME_LIMIT)
     REASONS = (MAX_ITER, STALLED, LINE_SEARCH, SINGULAR, INTEGRATION_FAILED, STEP_ERROR, IPOPT,
                TIME_LIMIT, EVAL_TIME_LIMIT, FOLD, CORRECTOR_FAILED, FAILED)
 
@@ -132,4 +134,4 @@ class ShootingError(RuntimeError):
     @property
     def timed_out(self) -> bool:
         """Whether a wall-clock limit ended the solve (``max_time`` or ``max_eval_time``)."""
-        return self.reason in (self.TIME_LIMIT, self.EVAL_TIME_LIMIT)
+        return self.reason in self.TIME_REASONS

@@ -590,12 +590,12 @@ class PeriodicOrbitProblem:
             if root.converged:
                 return self._accept(root, "newton", history, c)
             reasons.append(f"Newton: {root.reason}")
-            timed = (ShootingError.TIME_LIMIT, ShootingError.EVAL_TIME_LIMIT)
-            if deadline is not None and time.monotonic() > deadline and root.code not in timed:
+            if (deadline is not None and time.monotonic() > deadline
+                    and root.code not in ShootingError.TIME_REASONS):
                 # an integration cut by the alarm looks like an integrator failure
                 root.reason = f"{TIME_LIMIT} reached after {root.iterations} Newton iteration(s)"
                 root.code = ShootingError.TIME_LIMIT
-            if root.code in timed:
+            if root.code in ShootingError.TIME_REASONS:
                 self._time_out(root.reason, root.code, history)
             if root.G is None or not fallback:  # ipopt cannot start where Newton could not
                 kind = "guess" if root.G is None else (

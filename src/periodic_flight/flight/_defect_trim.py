@@ -311,11 +311,12 @@ def defect_trim(model: FlightModel, *, options: NumericOptions | None = None,
 
 
 def _option_inputs(options: NumericOptions, base) -> dict:
-    """What of ``options`` determines the trim (the executor does not)."""
-    fields = ("samples", "interpolation", "trim_tol", "max_iter", "anderson", "fallback",
-              "delta", "parameter_step")  # the last two: the Newton steps' differences
-    out = {name: getattr(options, name) for name in fields}
-    return dict(out, base=base, start=None if options.start is None else dict(options.start))
+    """What of ``options`` determines the trim: every field but the executor, and the base.
+
+    The executor only says where the runs go; the base model enters as it resolves
+    (``base_aero``). A new field of :class:`NumericOptions` enters the key by itself.
+    """
+    return {"options": dataclasses.replace(options, executor=None, base=None), "base": base}
 
 
 def _start_correction(model: FlightModel, base, phase, start: Mapping):
